@@ -1,0 +1,22 @@
+"""`roboassist assets`: fetch the G1 model from its PyPI wheel and build the decimated meshes."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import draccus
+
+from roboassist_vla.sim.assets import DEFAULT_MAX_FACES, fetch_g1_assets
+
+
+@dataclass
+class AssetsConfig:
+    force: bool = False  # rebuild even when the manifest says the assets are up to date
+    max_faces: int = DEFAULT_MAX_FACES  # triangle budget of each decimated visual mesh
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    cfg = draccus.parse(AssetsConfig, args=argv, prog="roboassist assets")
+    fetch_g1_assets(force=cfg.force, max_faces=cfg.max_faces)
+    return 0

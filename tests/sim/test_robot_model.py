@@ -1,0 +1,100 @@
+"""The G1 + hands model: structure, masses, hand actuation, determinism (real MuJoCo)."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from roboassist_vla.sim.hands.inspire import FINGERS, InspireGeometry
+from roboassist_vla.sim.robot import G1_BODY_JOINTS, G1Config
+from roboassist_vla.sim.stage import StageConfig, build_stage
+
+
+def test_body_joints_follow_the_g1_29dof_order(stage):
+    model, _names = stage
+    assert len(G1_BODY_JOINTS) == 29
+    assert G1_BODY_JOINTS[:6] == tuple(
+        f"left_{j}_joint" for j in ("hip_pitch", "hip_roll", "hip_yaw", "knee", "ankle_pitch", "ankle_roll")
+    )
+    assert G1_BODY_JOINTS[12:15] == ("waist_yaw_joint", "waist_roll_joint", "waist_pitch_joint")
+    assert (
+        G1_BODY_JOINTS[15] == "left_shoulder_pitch_joint"
+        and G1_BODY_JOINTS[22] == "right_shoulder_pitch_joint"
+    )
+    assert G1_BODY_JOINTS[-1] == "right_wrist_yaw_joint"
+    # The model's first 29 actuators drive exactly those joints, in that order.
+    for i, joint in enumerate(G1_BODY_JOINTS):
+        assert model.actuator(i).name == joint
+        assert model.joint(int(model.actuator_trnid[i, 0])).name == joint
+
+
+def test_each_hand_has_six_inspire_actuators(stage):
+    model, names = stage
+    assert model.nu == 29 + 12
+    for hand in (names.left_hand, names.right_hand):
+        expected = [f"{hand.side}_hand_{a}" for a in ("thumb_yaw", "thumb_flex", *FINGERS)]
+        assert list(hand.actuators) == expected
+        assert all(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) >= 0 for a in hand.actuators)
+    assert names.actuators == (*G1_BODY_JOINTS, *names.left_hand.actuators, *names.right_hand.actuators)
+    assert tuple(model.actuator(i).name for i in range(model.nu)) == names.actuators
+
+
+def test_floating_base_model_has_free_joint():
+    model, _ = build_stage(StageConfig(robot=G1Config(floating_base=True)))
+    assert model.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE
+    # 7 free-joint coordinates + 29 body joints + 2 x (thumb 3 + fingers 4 x 2) hand joints
+    assert model.nq == 7 + 29 + 2 * 11
+    assert model.nv == 6 + 29 + 2 * 11
+
+
+def test_masses_are_plausible():
+    rubber, _ = build_stage(StageConfig(robot=G1Config(hand="rubber")))
+    inspire, _names = build_stage(StageConfig(robot=G1Config(hand="inspire")))
+    body_kg = float(rubber.body_mass.sum())
+    assert 31.0 <= body_kg <= 36.0  # Unitree: G1 ~35 kg with battery; the MJCF's links sum to ~33
+    hand_bodies = [i for i in range(inspire.nbody) if inspire.body(i).name.startswith("left_hand_")]
+    hand_kg = float(inspire.body_mass[hand_bodies].sum())
+    assert 0.4 <= hand_kg <= 0.7  # Inspire RH56: ~0.54 kg
+    assert inspire.body_mass.sum() == pytest.approx(body_kg + 2 * hand_kg, abs=1e-6)
+
+
+def test_closing_the_hand_curls_fingers_with_coupled_distal_joints(stage):
+    model, names = stage
+    data = mujoco.MjData(model)
+    hand = names.right_hand
+    ctrl_ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in hand.actuators]
+    data.ctrl[ctrl_ids] = model.actuator_ctrlrange[ctrl_ids, 1]  # fully closed
+    for _ in range(500):  # 1 s
+        mujoco.mj_step(model, data)
+    geo = InspireGeometry()
+    for finger in FINGERS:
+        prox = data.joint(f"right_hand_{finger}_proximal_joint").qpos[0]
+        dist = data.joint(f"right_hand_{finger}_distal_joint").qpos[0]
+        assert prox > 0.8 * geo.finger_range[1]
+        assert dist == pytest.approx(geo.distal_coupling * prox, abs=0.05)
+    assert data.joint("right_hand_thumb_yaw_joint").qpos[0] > 0.8 * geo.thumb_yaw_range[1]
+
+
+def _rollout(model: mujoco.MjModel, seed: int, steps: int = 200) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    data = mujoco.MjData(model)
+    low, high = model.actuator_ctrlrange.T
+    for _ in range(steps):
+        data.ctrl[:] = rng.uniform(low, high) * 0.2
+        mujoco.mj_step(model, data)
+    return np.concatenate([data.qpos, data.qvel])
+
+
+def test_stepping_is_deterministic_for_a_seed():
+    model, _ = build_stage(StageConfig(robot=G1Config(floating_base=True)))
+    a, b = _rollout(model, seed=7), _rollout(model, seed=7)
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, _rollout(model, seed=8))
+
+
+def test_palm_sites_face_the_midline(stage, data):
+    """At the zero pose the palm's grasp site lies medial of the wrist (the palm faces inward)."""
+    _model, names = stage
+    for hand, medial_sign in ((names.left_hand, -1.0), (names.right_hand, 1.0)):
+        wrist_y = data.body(f"{hand.side}_wrist_yaw_link").xpos[1]
+        site_y = data.site(hand.palm_site).xpos[1]
+        assert medial_sign * (site_y - wrist_y) > 0.02

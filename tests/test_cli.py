@@ -1,0 +1,46 @@
+"""The `roboassist` CLI as a user runs it: a subprocess, real files."""
+
+import os
+import subprocess
+import sys
+
+import cv2
+
+
+def _run(*args: str, cwd=None) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "roboassist_vla.cli", *args],
+        capture_output=True, text=True, timeout=300, cwd=cwd, env={**os.environ},
+    )  # fmt: skip
+
+
+def test_demo_renders_every_camera_to_png(tmp_path):
+    out = tmp_path / "views"
+    result = _run("demo", f"--output_dir={out}", "--render.width=96", "--render.height=72")
+    assert result.returncode == 0, result.stderr
+    for camera in ("global", "head", "left_wrist", "right_wrist"):
+        image = cv2.imread(str(out / f"{camera}.png"))
+        assert image is not None and image.shape == (72, 96, 3), camera
+        assert image.std() > 3.0
+    assert cv2.imread(str(out / "views.png")).shape == (144, 192, 3)
+    assert "MUJOCO_GL=" in result.stdout and "nu=41" in result.stdout
+
+
+def test_info_prints_versions_and_model_sizes():
+    result = _run("info")
+    assert result.returncode == 0, result.stderr
+    assert "mujoco" in result.stdout and "3.11.0" in result.stdout
+    assert "nq=58 nv=57 nu=41" in result.stdout
+    assert "triangles=" in result.stdout
+
+
+def test_bad_flag_value_is_a_one_line_error(tmp_path):
+    result = _run("demo", f"--output_dir={tmp_path}", "--robot.hand=hook")
+    assert result.returncode == 1
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "robot.hand" in lines[0], result.stderr
+
+
+def test_unknown_command_is_refused():
+    result = _run("fly")
+    assert result.returncode == 2 and "unknown command 'fly'" in result.stderr
