@@ -56,7 +56,9 @@ if [ ! -x "$VENV/bin/python" ]; then
 fi
 if [ "$(cat "$stamp_file" 2>/dev/null)" != "$stamp_value" ]; then
   say "installing roboassist_vla and its pinned dependencies into $VENV (first time: a few minutes, ~6 GB)"
-  "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check -e '.[dev]'
+  # This machine's pip config lists local wheel folders that pip warns about once per package.
+  "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check -e '.[dev]' \
+    2> >(grep -v '^WARNING: Location .* is ignored' >&2)
   echo "$stamp_value" > "$stamp_file"
 fi
 

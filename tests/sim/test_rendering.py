@@ -1,6 +1,8 @@
 """Offscreen rendering of every camera (real OpenGL through EGL or OSMesa)."""
 
 import os
+import subprocess
+import sys
 
 import mujoco
 import numpy as np
@@ -100,3 +102,26 @@ def test_camera_axes_are_orthonormal_and_look_where_asked(look, up):
 def test_degenerate_camera_directions_are_rejected(look, up):
     with pytest.raises(ConfigError, match="camera"):
         CameraPlacement("world", (0, 0, 0), look, up).xyaxes()
+
+
+def _choose_in_fresh_process(preferred: tuple[str, ...]) -> subprocess.CompletedProcess:
+    code = (
+        "import os\n"
+        "from roboassist_vla.sim.gl_backend import ensure_gl_backend\n"
+        "os.environ.pop('MUJOCO_GL', None)  # undo the package import's own default choice\n"
+        f"print(ensure_gl_backend({preferred!r}))\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM")}
+    return subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+
+
+def test_backend_choice_falls_back_to_the_next_working_one():
+    result = _choose_in_fresh_process(("no-such-backend", GL_BACKEND))
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == GL_BACKEND
+
+
+def test_no_working_backend_is_one_clear_error():
+    result = _choose_in_fresh_process(("no-such-backend",))
+    assert result.returncode != 0
+    assert "RenderBackendError: no offscreen OpenGL backend works (tried no-such-backend)" in result.stderr
