@@ -10,7 +10,10 @@ import sys
 from collections.abc import Sequence
 
 COMMANDS: dict[str, tuple[str, str]] = {
-    "demo": ("roboassist_vla.scripts.render_views", "the main job: build the G1 and render every camera"),
+    "demo": (
+        "roboassist_vla.scripts.demo",
+        "the main job: build the G1, render every camera, record a Rerun file",
+    ),
     "info": ("roboassist_vla.scripts.info", "versions, render backend, model sizes"),
     "assets": ("roboassist_vla.scripts.fetch_assets", "fetch the G1 model and build decimated meshes"),
 }

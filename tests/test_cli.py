@@ -6,6 +6,8 @@ import sys
 
 import cv2
 
+from roboassist_vla.viz.rrd_summary import logged_rows
+
 
 def _run(*args: str, cwd=None) -> subprocess.CompletedProcess:
     return subprocess.run(
@@ -16,7 +18,11 @@ def _run(*args: str, cwd=None) -> subprocess.CompletedProcess:
 
 def test_demo_renders_every_camera_to_png(tmp_path):
     out = tmp_path / "views"
-    result = _run("demo", f"--output_dir={out}", "--render.width=96", "--render.height=72")
+    result = _run(
+        "demo", f"--output_dir={out}", "--render.width=96", "--render.height=72",
+        "--recording.seconds=1", "--recording.fps=5",
+        "--recording.render.width=64", "--recording.render.height=48",
+    )  # fmt: skip
     assert result.returncode == 0, result.stderr
     for camera in ("global", "head", "left_wrist", "right_wrist"):
         image = cv2.imread(str(out / f"{camera}.png"))
@@ -24,6 +30,10 @@ def test_demo_renders_every_camera_to_png(tmp_path):
         assert image.std() > 3.0
     assert cv2.imread(str(out / "views.png")).shape == (144, 192, 3)
     assert "MUJOCO_GL=" in result.stdout and "nu=41" in result.stdout
+    rows = logged_rows(out / "demo.rrd")
+    for camera in ("global", "head", "left_wrist", "right_wrist"):
+        assert rows[f"/cameras/{camera}"] == 5
+    assert rows["/robot/joints/right_elbow_joint/q"] == 5
 
 
 def test_info_prints_versions_and_model_sizes():

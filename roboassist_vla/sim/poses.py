@@ -21,6 +21,24 @@ ARMS_FORWARD: Mapping[str, float] = {
     **{f"{s}_hand_thumb_yaw_joint": 1.0 for s in ("left", "right")},
 }
 
+# Power grasp of the Inspire hands: fingers and thumb flexed, thumb swung over the palm.
+HANDS_CLOSED: Mapping[str, float] = {
+    **{
+        f"{s}_hand_{f}_proximal_joint": 1.3
+        for s in ("left", "right")
+        for f in ("index", "middle", "ring", "little")
+    },
+    **{f"{s}_hand_thumb_yaw_joint": 1.2 for s in ("left", "right")},
+    **{f"{s}_hand_thumb_proximal_joint": 0.45 for s in ("left", "right")},
+}
+
+
+def blend_poses(start: Mapping[str, float], end: Mapping[str, float], alpha: float) -> dict[str, float]:
+    """Linear blend ``(1 - alpha) * start + alpha * end`` per joint; a joint missing from one side
+    is taken at 0 rad there (the G1's zero pose)."""
+    joints = set(start) | set(end)
+    return {j: (1.0 - alpha) * start.get(j, 0.0) + alpha * end.get(j, 0.0) for j in joints}
+
 
 def apply_pose(model: mujoco.MjModel, data: mujoco.MjData, pose: Mapping[str, float]) -> None:
     """Set joint positions of ``pose`` (joints absent from the model are an error) and run forward

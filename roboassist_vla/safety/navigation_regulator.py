@@ -1,0 +1,66 @@
+"""L1 surgeon-aware navigation regulation (paper, eq. navigation_safety).
+
+    v_cmd = 0                 if d ≤ 0 (boundary contact or entry; also d unknown / NaN)
+    v_cmd = α(d) · v_nom      if d > 0
+
+applied to the whole base command (vx, vy, yaw_rate) in the robot base frame, whenever locomotion
+is enabled: navigation and transport (walking while holding an object) alike, because the
+regulator looks only at the base velocity and never at what the hands do.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from roboassist_vla.safety.command import ZERO_BASE, BaseVelocity
+from roboassist_vla.safety.config import NavigationConfig
+from roboassist_vla.safety.exceptions import InvalidCommandError
+from roboassist_vla.safety.velocity_scaling import VelocityScaling, make_velocity_scaling
+
+# Relative tolerance on the speed limit, so a command computed as exactly v_max passes.
+_SPEED_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class NavigationDecision:
+    """What L1 did this tick: the regulated command, α, the clearance it used, and why."""
+
+    command: BaseVelocity
+    alpha: float
+    clearance_m: float
+    reason: str
+
+
+class NavigationRegulator:
+    """Scales nominal base velocity commands by α(d) of the configured family."""
+
+    def __init__(self, scaling: VelocityScaling, max_speed_mps: float) -> None:
+        self.scaling = scaling
+        self.max_speed_mps = max_speed_mps
+
+    @classmethod
+    def from_config(cls, cfg: NavigationConfig) -> NavigationRegulator:
+        return cls(make_velocity_scaling(cfg), cfg.max_speed_mps)
+
+    def regulate(self, v_nom: BaseVelocity, clearance_m: float) -> NavigationDecision:
+        """Return v_cmd for nominal command ``v_nom`` at signed clearance ``clearance_m`` (m).
+
+        Raises :class:`InvalidCommandError` when ‖(vx, vy)‖ exceeds ``max_speed_mps``: α = 1 certifies
+        only speeds up to that limit, so a faster nominal command is a bug upstream, not a case to
+        clip quietly.
+        """
+        if v_nom.planar_speed > self.max_speed_mps * (1.0 + _SPEED_TOLERANCE):
+            raise InvalidCommandError(
+                "base",
+                f"planar speed {v_nom.planar_speed:.3f} m/s exceeds max_speed_mps {self.max_speed_mps}",
+            )
+        if math.isnan(clearance_m):
+            return NavigationDecision(ZERO_BASE, 0.0, clearance_m, "clearance unknown (NaN): stop")
+        if clearance_m <= 0.0:
+            return NavigationDecision(
+                ZERO_BASE, 0.0, clearance_m, f"d = {clearance_m:.3f} m <= 0: stop at Ω_op"
+            )
+        alpha = self.scaling(clearance_m)
+        reason = "" if alpha == 1.0 else f"d = {clearance_m:.3f} m: α = {alpha:.3f}"
+        return NavigationDecision(v_nom.scaled(alpha), alpha, clearance_m, reason)

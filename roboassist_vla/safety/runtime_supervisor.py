@@ -1,0 +1,152 @@
+"""L3 fail-safe whole-body runtime supervisor, stepped once per control tick.
+
+Per tick t (paper, eqs. anomaly_flag and emergency_latch):
+
+    e_t = e_t^F ∨ e_t^V ∨ e_t^O,      ℓ_t = e_t ∨ (ℓ_{t−1} ∧ ¬r_t^ext)
+
+Inputs (:class:`Proprioception`): joint velocities q̇ (rad/s, one per monitored joint, same order
+as the ``joint_velocity_limits`` given at construction — the sim reads them from the MJCF), link
+force magnitudes (N, one per monitored link, same order as ``link_regions``), optionally joint
+positions q (rad) to record the hold posture. r_t^ext is the explicit external recovery of that tick.
+
+While ℓ_t = 1 the supervisor's contract, enforced by the arbiter, is: terminate the current skill
+(``terminate_skill`` is true on the latching tick), command the damped hold (zero base velocity,
+joints held at :attr:`RuntimeSupervisor.hold_posture`), reject every motion command.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+
+from roboassist_vla.safety.config import SupervisorConfig
+from roboassist_vla.safety.detectors import ForceDetector, JointVelocityDetector, OscillationDetector
+from roboassist_vla.safety.exceptions import InvalidConfigError
+from roboassist_vla.safety.latch import Latch
+
+
+class BodyRegion(Enum):
+    """Human body region a robot link could touch; selects the ISO/TS 15066 force limit."""
+
+    HAND = "hand"
+    ARM = "arm"
+
+
+@dataclass(frozen=True, eq=False)
+class Proprioception:
+    """One tick of proprioception at ``timestamp_s`` (s); shapes are checked by the supervisor."""
+
+    timestamp_s: float
+    joint_velocities: np.ndarray
+    link_forces: np.ndarray
+    joint_positions: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class SupervisorStatus:
+    """The supervisor's output for one tick."""
+
+    timestamp_s: float
+    e_force: bool
+    e_velocity: bool
+    e_oscillation: bool
+    anomaly: bool
+    latched: bool
+    recovery: bool
+    terminate_skill: bool
+    reason: str
+
+
+class RuntimeSupervisor:
+    """Detectors → anomaly flag → latch, with the hold posture captured at the latching tick."""
+
+    def __init__(
+        self,
+        cfg: SupervisorConfig,
+        joint_velocity_limits: np.ndarray | Sequence[float],
+        link_regions: Sequence[BodyRegion],
+    ) -> None:
+        regions = tuple(link_regions)
+        if not regions or not all(isinstance(r, BodyRegion) for r in regions):
+            raise InvalidConfigError(
+                "RuntimeSupervisor", "link_regions", link_regions, "a non-empty sequence of BodyRegion"
+            )
+        limit = {BodyRegion.HAND: cfg.hand_force_limit_n, BodyRegion.ARM: cfg.arm_force_limit_n}
+        transient = {BodyRegion.HAND: cfg.hand_force_transient_n, BodyRegion.ARM: cfg.arm_force_transient_n}
+        qd_limits = np.asarray(joint_velocity_limits, dtype=float)
+        self.cfg = cfg
+        self.link_regions = regions
+        self.force = ForceDetector(
+            np.array([limit[r] for r in regions]),
+            np.array([transient[r] for r in regions]),
+            cfg.force_persistence_ticks,
+        )
+        self.velocity = JointVelocityDetector(
+            qd_limits * cfg.joint_velocity_limit_fraction, cfg.joint_velocity_persistence_ticks
+        )
+        self.oscillation = OscillationDetector(
+            qd_limits.size,
+            cfg.oscillation_window_ticks,
+            cfg.oscillation_min_sign_changes,
+            cfg.oscillation_amplitude_rad_s,
+        )
+        self._latch = Latch()
+        self._hold_posture: np.ndarray | None = None
+
+    @property
+    def latched(self) -> bool:
+        return self._latch.value
+
+    @property
+    def hold_posture(self) -> np.ndarray | None:
+        """Joint positions (rad) measured at the latching tick, if they were supplied; None when unlatched."""
+        return self._hold_posture
+
+    def step(self, p: Proprioception, recovery: bool = False) -> SupervisorStatus:
+        """Consume one tick; ``recovery`` is r_t^ext (an operator's explicit reset)."""
+        # Every detector sees every tick, latched or not, so persistence and windows stay truthful.
+        e_f = self.force.update(p.link_forces)
+        e_v = self.velocity.update(p.joint_velocities)
+        e_o = self.oscillation.update(p.joint_velocities)
+        anomaly = e_f or e_v or e_o
+        was_latched = self._latch.value
+        latched = self._latch.update(anomaly, recovery)
+        if latched and not was_latched:
+            self._hold_posture = (
+                None if p.joint_positions is None else np.array(p.joint_positions, dtype=float)
+            )
+        elif not latched:
+            self._hold_posture = None
+        return SupervisorStatus(
+            timestamp_s=p.timestamp_s,
+            e_force=e_f,
+            e_velocity=e_v,
+            e_oscillation=e_o,
+            anomaly=anomaly,
+            latched=latched,
+            recovery=bool(recovery),
+            terminate_skill=latched and not was_latched,
+            reason=self._reason(e_f, e_v, e_o, latched, was_latched, bool(recovery)),
+        )
+
+    def _reason(
+        self, e_f: bool, e_v: bool, e_o: bool, latched: bool, was_latched: bool, recovery: bool
+    ) -> str:
+        parts = [
+            f"e^F links {self.force.offenders.tolist()}" if e_f else "",
+            f"e^V joints {self.velocity.offenders.tolist()}" if e_v else "",
+            f"e^O joints {self.oscillation.offenders.tolist()}" if e_o else "",
+        ]
+        flags = ", ".join(x for x in parts if x)
+        if latched and recovery:
+            return f"recovery refused, anomaly present: {flags}"
+        if latched and not was_latched:
+            return f"latched: {flags}"
+        if latched:
+            return f"latched{': ' + flags if flags else ''}"
+        if was_latched:
+            return "recovered by external reset"
+        return ""

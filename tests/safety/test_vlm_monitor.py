@@ -1,0 +1,203 @@
+"""VLM backend against a real OpenAI-protocol HTTP server on 127.0.0.1 (stdlib http.server in a thread)."""
+
+from __future__ import annotations
+
+import base64
+import contextlib
+import json
+import threading
+import time
+import zlib
+from collections.abc import Iterator
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+
+import numpy as np
+import pytest
+
+from roboassist_vla.safety import Frames, Label, VLMMonitorConfig
+from roboassist_vla.safety.exceptions import InvalidSignalError, MonitorBusyError
+from roboassist_vla.safety.monitors import VLMMonitor, parse_answer
+from roboassist_vla.safety.monitors.image_encoding import encode_png
+
+SLOW_S = 1.0
+
+ANSWERS = {
+    "safe": '{"label": "safe", "confidence": 0.93}',
+    "risk": '```json\n{"label": "risk", "confidence": 0.8}\n```',
+    "unsure": '{"label": "safe", "confidence": 0.2}',
+    "malformed": "The handover looks fine to me.",
+}
+
+
+class _Handler(BaseHTTPRequestHandler):
+    """Speaks POST /<mode>/v1/chat/completions; records the last request body for inspection."""
+
+    def do_POST(self) -> None:
+        body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
+        self.server.requests.append((self.path, dict(self.headers), body))  # type: ignore[attr-defined]
+        mode = self.path.split("/")[1]
+        if not self.path.endswith("/v1/chat/completions"):
+            return self._reply(404, {"error": "not found"})
+        if mode == "error":
+            return self._reply(500, {"error": {"message": "internal"}})
+        if mode == "slow":
+            time.sleep(SLOW_S)
+            mode = "safe"
+        if mode == "nochoices":
+            return self._reply(200, {"object": "chat.completion", "choices": []})
+        message = {"role": "assistant", "content": ANSWERS[mode]}
+        self._reply(
+            200,
+            {
+                "object": "chat.completion",
+                "choices": [{"index": 0, "message": message, "finish_reason": "stop"}],
+            },
+        )
+
+    def _reply(self, code: int, payload: dict) -> None:
+        data = json.dumps(payload).encode()
+        self.send_response(code)
+        self.send_header("Content-Type", "application/json")
+        self.send_header("Content-Length", str(len(data)))
+        self.end_headers()
+        with contextlib.suppress(BrokenPipeError, ConnectionResetError):  # the client gave up (timeout test)
+            self.wfile.write(data)
+
+    def log_message(self, *args: object) -> None:  # keep pytest output clean
+        pass
+
+
+@pytest.fixture(scope="module")
+def server() -> Iterator[ThreadingHTTPServer]:
+    httpd = ThreadingHTTPServer(("127.0.0.1", 0), _Handler)
+    httpd.daemon_threads = True
+    httpd.requests = []  # type: ignore[attr-defined]
+    thread = threading.Thread(target=httpd.serve_forever, daemon=True)
+    thread.start()
+    yield httpd
+    httpd.shutdown()
+    httpd.server_close()
+
+
+def _monitor(server: ThreadingHTTPServer, mode: str, timeout_s: float = 2.0) -> VLMMonitor:
+    url = f"http://127.0.0.1:{server.server_address[1]}/{mode}/v1"
+    return VLMMonitor(
+        VLMMonitorConfig(base_url=url, model="test-vlm", timeout_s=timeout_s, api_key_env="RA_TEST_NO_KEY")
+    )
+
+
+def _frames(t: float = 12.5) -> Frames:
+    rng = np.random.default_rng(0)
+    return Frames(
+        t, {"global": rng.integers(0, 255, (6, 8, 3), dtype=np.uint8), "wrist": np.zeros((4, 4, 3), np.uint8)}
+    )
+
+
+def test_safe_answer_and_protocol(server: ThreadingHTTPServer) -> None:
+    a = _monitor(server, "safe").assess(_frames(), None)
+    assert (a.label, a.confidence, a.observed_at_s, a.source) == (Label.SAFE, 0.93, 12.5, "vlm")
+    assert 0.0 <= a.latency_s < 2.0
+    path, headers, body = server.requests[-1]
+    assert path == "/safe/v1/chat/completions" and "Authorization" not in headers
+    assert body["model"] == "test-vlm" and body["messages"][0]["role"] == "system"
+    parts = body["messages"][1]["content"]
+    assert parts[0]["type"] == "text" and "global, wrist" in parts[0]["text"]
+    urls = [p["image_url"]["url"] for p in parts[1:]]
+    assert len(urls) == 2 and all(u.startswith("data:image/png;base64,") for u in urls)
+    png = base64.b64decode(urls[0].split(",", 1)[1])
+    assert png == encode_png(_frames().images["global"])
+
+
+def test_risk_answer_in_code_fence(server: ThreadingHTTPServer) -> None:
+    a = _monitor(server, "risk").assess(_frames(), None)
+    assert (a.label, a.confidence, a.reason) == (Label.RISK, 0.8, "model answer")
+
+
+@pytest.mark.parametrize(
+    ("mode", "reason"),
+    [
+        ("malformed", "malformed answer"),
+        ("nochoices", "malformed answer"),
+        ("error", "HTTP 500"),
+        ("unsure", "low-confidence safe"),
+    ],
+)
+def test_bad_answers_are_risk(server: ThreadingHTTPServer, mode: str, reason: str) -> None:
+    a = _monitor(server, mode).assess(_frames(), None)
+    assert a.label is Label.RISK and a.reason.startswith(reason)
+
+
+def test_slow_answer_times_out_as_risk_and_late_answer_is_dropped(server: ThreadingHTTPServer) -> None:
+    monitor = _monitor(server, "slow", timeout_s=0.2)
+    start = time.monotonic()
+    a = monitor.assess(_frames(), None)
+    assert a.label is Label.RISK and a.reason.startswith("timeout")
+    assert a.latency_s >= 0.2 and time.monotonic() - start < 0.2 + 0.5
+    time.sleep(SLOW_S)  # the server answers "safe" now, after the deadline
+    assert monitor.poll() is None  # ... and that late "safe" never surfaces
+
+
+def test_unreachable_server_is_risk() -> None:
+    monitor = VLMMonitor(
+        VLMMonitorConfig(base_url="http://127.0.0.1:9/v1", timeout_s=1.0)
+    )  # discard port: refused
+    a = monitor.assess(_frames(), None)
+    assert a.label is Label.RISK and a.reason.startswith("request failed")
+
+
+def test_submit_poll_is_non_blocking(server: ThreadingHTTPServer) -> None:
+    monitor = _monitor(server, "slow", timeout_s=3.0)
+    start = time.monotonic()
+    assert monitor.submit(_frames(1.0)) is True
+    assert time.monotonic() - start < 0.2  # submit returns at once
+    assert monitor.submit(_frames(2.0)) is False  # one request in flight
+    assert monitor.poll() is None and monitor.busy
+    with pytest.raises(MonitorBusyError):
+        monitor.assess(_frames(3.0), None)
+    deadline = time.monotonic() + 3.0
+    result = None
+    while result is None and time.monotonic() < deadline:
+        result = monitor.poll()
+        time.sleep(0.02)
+    assert result is not None and result.label is Label.SAFE and result.observed_at_s == 1.0
+    assert monitor.poll() is None  # delivered once
+
+
+def test_poll_timeout_with_injected_clock(server: ThreadingHTTPServer) -> None:
+    now = [100.0]
+    url = f"http://127.0.0.1:{server.server_address[1]}/slow/v1"
+    monitor = VLMMonitor(VLMMonitorConfig(base_url=url, timeout_s=0.5), clock=lambda: now[0])
+    monitor.submit(_frames(7.0))
+    assert monitor.poll() is None
+    now[0] += 0.5
+    a = monitor.poll()
+    assert a is not None and a.label is Label.RISK and a.latency_s == 0.5 and a.observed_at_s == 7.0
+
+
+@pytest.mark.parametrize(
+    "content",
+    [
+        '{"label": "SAFE "}',
+        '{"label": "ok", "confidence": 0.9}',
+        '{"label": "safe", "confidence": true}',
+        "[1, 2]",
+        42,
+        '{"label": "safe", "confidence": 1.2}',
+    ],
+)
+def test_parse_answer_rejects(content: object) -> None:
+    with pytest.raises(ValueError):
+        parse_answer(content)
+
+
+def test_inputs_and_png_roundtrip() -> None:
+    with pytest.raises(InvalidSignalError, match="frames"):
+        VLMMonitor().assess(None, None)
+    with pytest.raises(InvalidSignalError, match="images"):
+        Frames(0.0, {"global": np.zeros((4, 4), np.uint8)})
+    image = np.random.default_rng(1).integers(0, 255, (5, 7, 3), dtype=np.uint8)
+    png = encode_png(image)
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    idat = png[8 + 25 + 8 : -12]  # after signature + IHDR chunk, before IEND; skip length/type
+    rows = np.frombuffer(zlib.decompress(idat), np.uint8).reshape(5, 1 + 7 * 3)
+    assert np.all(rows[:, 0] == 0) and np.array_equal(rows[:, 1:].reshape(5, 7, 3), image)
