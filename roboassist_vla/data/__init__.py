@@ -1,0 +1,1 @@
+"""Demonstration data: LeRobot dataset features, the crash-safe recorder, per-episode metadata."""
