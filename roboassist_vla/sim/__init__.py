@@ -1,7 +1,8 @@
 """Simulation: G1 robot model, hands, cameras, stages/scenes and offscreen rendering (MuJoCo).
 
-Importing this package chooses MuJoCo's offscreen GL backend (EGL, else OSMesa) before
-``mujoco`` is imported, because MuJoCo reads ``MUJOCO_GL`` only once, at import.
+Importing this package chooses MuJoCo's offscreen GL backend (EGL, else OSMesa) and exports it as
+``MUJOCO_GL``; MuJoCo reads that variable once, at import, so where ``mujoco`` was imported first
+the choice is bound into it (see :func:`roboassist_vla.sim.gl_backend.ensure_gl_backend`).
 """
 
 from roboassist_vla.sim.exceptions import RenderBackendError

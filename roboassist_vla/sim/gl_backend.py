@@ -4,7 +4,7 @@ MuJoCo reads ``MUJOCO_GL`` once, when ``import mujoco`` runs, so the choice must
 There is no GPU here: both backends rasterize on the CPU with Mesa's llvmpipe. EGL (surfaceless,
 ``libegl1`` + ``libgl1-mesa-dri``) is the default because it is part of the base image and
 renders as fast as OSMesa; OSMesa (``libosmesa6``) is the fallback. A user-set ``MUJOCO_GL`` is
-always respected.
+always respected. ``mujoco`` may already be imported: the choice is then bound into it.
 """
 
 from __future__ import annotations
@@ -35,6 +35,21 @@ def backend_works(name: str, timeout_s: float = 60.0) -> bool:
     return result.returncode == 0
 
 
+def _rebind_loaded_mujoco(name: str) -> None:
+    """Point an already imported ``mujoco`` at backend ``name``.
+
+    ``import mujoco`` with ``MUJOCO_GL`` unset binds GLFW, which needs a display. Import order is
+    not ours to control (isort puts ``mujoco`` before first-party imports), and
+    ``mujoco.Renderer`` looks up ``mujoco.rendering.classic.gl_context.GLContext`` each time it
+    makes a context, so rebinding that one name is enough.
+    """
+    import importlib
+
+    from mujoco.rendering.classic import gl_context
+
+    gl_context.GLContext = importlib.import_module(f"mujoco.{name}").GLContext
+
+
 def ensure_gl_backend(preferred: tuple[str, ...] = PREFERRED_BACKENDS) -> str:
     """Set ``MUJOCO_GL`` to the first working backend of ``preferred`` unless already set.
 
@@ -47,12 +62,11 @@ def ensure_gl_backend(preferred: tuple[str, ...] = PREFERRED_BACKENDS) -> str:
     chosen = os.environ.get("MUJOCO_GL", "").strip().lower()
     if chosen:
         return chosen
-    if "mujoco" in sys.modules:
-        # Too late to choose: mujoco already picked its default (GLFW), which needs a display.
-        return "glfw"
     for name in preferred:
         if backend_works(name):
             os.environ["MUJOCO_GL"] = name
+            if "mujoco" in sys.modules:
+                _rebind_loaded_mujoco(name)
             return name
     raise RenderBackendError(
         f"no offscreen OpenGL backend works (tried {', '.join(preferred)}); "

@@ -125,3 +125,21 @@ def test_no_working_backend_is_one_clear_error():
     result = _choose_in_fresh_process(("no-such-backend",))
     assert result.returncode != 0
     assert "RenderBackendError: no offscreen OpenGL backend works (tried no-such-backend)" in result.stderr
+
+
+def test_rendering_works_when_mujoco_was_imported_first(tmp_path):
+    code = (
+        "import mujoco\n"
+        "import roboassist_vla.sim\n"
+        "from roboassist_vla.sim.rendering import CameraRenderer, RenderConfig\n"
+        "from roboassist_vla.sim.stage import build_stage\n"
+        "model, _ = build_stage()\n"
+        "with CameraRenderer(model, RenderConfig(32, 32)) as r:\n"
+        "    print(r.rgb(mujoco.MjData(model), 'global').std() > 0, roboassist_vla.sim.GL_BACKEND)\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY")}
+    result = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split() == ["True", GL_BACKEND]

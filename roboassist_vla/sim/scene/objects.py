@@ -1,0 +1,309 @@
+"""The seven object classes of the paper as graspable rigid bodies built from primitives.
+
+Each class is a small recipe of geoms in the object's body frame: z up when the object rests in
+its natural pose, ``rest_height`` the distance from the origin down to the supporting surface.
+Sizes in metres, masses in kg (the total is spread over the geoms by volume), friction
+coefficients are MuJoCo's (sliding, torsional, rolling). Names match the workflow YAML's object vocabulary
+(``roboassist_vla/planner/workflows/procedures.yaml``).
+
+Colours: each class has a palette of plausible real-world variants; domain randomization picks one
+per episode for the geoms whose ``role`` is ``"body"`` (accents such as the cup's blue cap keep
+their colour, since that is what identifies the class).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from roboassist_vla.sim.exceptions import ConfigError
+
+_G = mujoco.mjtGeom
+
+
+@dataclass(frozen=True)
+class Part:
+    """One primitive of an object: MuJoCo geom ``type``, ``size`` as MuJoCo reads it for that type,
+    ``pos`` and (w, x, y, z) ``quat`` in the object frame, ``role`` ``"body"`` (recoloured by
+    randomization) or ``"accent"`` (fixed ``rgba``)."""
+
+    type: mujoco.mjtGeom
+    size: tuple[float, ...]
+    pos: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+    role: str = "body"
+    rgba: tuple[float, float, float, float] = (0.5, 0.5, 0.5, 1.0)
+
+
+@dataclass(frozen=True)
+class ObjectClass:
+    """A graspable object class.
+
+    Attributes:
+        name: class name (the registry key, used in task ids such as ``grasp_syringe``).
+        parts: the primitives.
+        mass: total mass, kg.
+        friction: (sliding, torsional, rolling) coefficients.
+        rest_height: origin height above the surface it rests on, m.
+        footprint_radius: radius of a disc on the floor plane that contains the object's footprint
+            (used to spawn objects without overlap), m.
+        palette: body colours to choose from (RGBA).
+    """
+
+    name: str
+    parts: tuple[Part, ...]
+    mass: float
+    friction: tuple[float, float, float]
+    rest_height: float
+    footprint_radius: float
+    palette: tuple[tuple[float, float, float, float], ...]
+
+
+# A quaternion that turns a cylinder/capsule's axis (+z) onto +x: a rotation of 90 degrees about +y.
+_ALONG_X = (float(np.cos(np.pi / 4)), 0.0, float(np.sin(np.pi / 4)), 0.0)
+_STEEL = (0.72, 0.74, 0.77, 1.0)
+
+
+def _bottle() -> ObjectClass:
+    # A 250 ml antiseptic bottle: 66 mm diameter, 170 mm body, a neck and a screw cap.
+    return ObjectClass(
+        name="bottle",
+        parts=(
+            Part(_G.mjGEOM_CYLINDER, (0.033, 0.075)),
+            Part(_G.mjGEOM_CYLINDER, (0.014, 0.012), pos=(0.0, 0.0, 0.087)),
+            Part(
+                _G.mjGEOM_CYLINDER,
+                (0.016, 0.01),
+                pos=(0.0, 0.0, 0.105),
+                role="accent",
+                rgba=(0.92, 0.92, 0.92, 1.0),
+            ),
+        ),
+        mass=0.32,
+        friction=(0.9, 0.01, 0.001),
+        rest_height=0.075,
+        footprint_radius=0.04,
+        palette=(
+            (0.55, 0.35, 0.15, 1.0),
+            (0.85, 0.55, 0.2, 1.0),
+            (0.9, 0.9, 0.88, 1.0),
+            (0.3, 0.55, 0.35, 1.0),
+        ),
+    )
+
+
+def _blue_capped_cup() -> ObjectClass:
+    # A specimen/medicine cup: 70 mm diameter, 80 mm tall, with the blue screw cap the paper names.
+    return ObjectClass(
+        name="blue_capped_cup",
+        parts=(
+            Part(_G.mjGEOM_CYLINDER, (0.035, 0.04)),
+            Part(
+                _G.mjGEOM_CYLINDER,
+                (0.037, 0.008),
+                pos=(0.0, 0.0, 0.048),
+                role="accent",
+                rgba=(0.1, 0.3, 0.85, 1.0),
+            ),
+        ),
+        mass=0.09,
+        friction=(0.9, 0.01, 0.001),
+        rest_height=0.04,
+        footprint_radius=0.042,
+        palette=((0.95, 0.95, 0.95, 1.0), (0.88, 0.9, 0.86, 1.0), (0.97, 0.93, 0.85, 1.0)),
+    )
+
+
+def _surgical_instrument() -> ObjectClass:
+    # Forceps lying flat: two tapering steel blades joined at the tip, 160 mm long, with a box lock
+    # block that keeps the grip open by 20 mm so fingers can get under a blade.
+    return ObjectClass(
+        name="surgical_instrument",
+        parts=(
+            Part(_G.mjGEOM_BOX, (0.08, 0.004, 0.004), pos=(0.0, 0.012, 0.0), quat=(0.9999, 0.0, 0.0, 0.0125)),
+            Part(
+                _G.mjGEOM_BOX, (0.08, 0.004, 0.004), pos=(0.0, -0.012, 0.0), quat=(0.9999, 0.0, 0.0, -0.0125)
+            ),
+            Part(_G.mjGEOM_BOX, (0.008, 0.012, 0.004), pos=(0.075, 0.0, 0.0)),
+            Part(
+                _G.mjGEOM_CYLINDER,
+                (0.012, 0.004),
+                pos=(-0.085, 0.016, 0.0),
+                role="accent",
+                rgba=(0.1, 0.55, 0.3, 1.0),
+            ),
+            Part(
+                _G.mjGEOM_CYLINDER,
+                (0.012, 0.004),
+                pos=(-0.085, -0.016, 0.0),
+                role="accent",
+                rgba=(0.1, 0.55, 0.3, 1.0),
+            ),
+        ),
+        mass=0.07,
+        friction=(0.6, 0.01, 0.001),
+        rest_height=0.004,
+        footprint_radius=0.1,
+        palette=(_STEEL, (0.8, 0.8, 0.82, 1.0), (0.62, 0.64, 0.68, 1.0)),
+    )
+
+
+def _syringe() -> ObjectClass:
+    # A 10 ml syringe lying on its side: 16 mm barrel, 95 mm long; the finger flange (a flat box)
+    # keeps it from rolling, the plunger rod and thumb rest stick out behind, a capped needle in front.
+    return ObjectClass(
+        name="syringe",
+        parts=(
+            Part(_G.mjGEOM_CYLINDER, (0.008, 0.0475), quat=_ALONG_X),
+            Part(_G.mjGEOM_BOX, (0.003, 0.02, 0.008), pos=(-0.047, 0.0, 0.0)),
+            Part(
+                _G.mjGEOM_CYLINDER,
+                (0.004, 0.025),
+                pos=(-0.07, 0.0, 0.0),
+                quat=_ALONG_X,
+                role="accent",
+                rgba=(0.2, 0.45, 0.8, 1.0),
+            ),
+            Part(
+                _G.mjGEOM_BOX,
+                (0.002, 0.008, 0.008),
+                pos=(-0.097, 0.0, 0.0),
+                role="accent",
+                rgba=(0.2, 0.45, 0.8, 1.0),
+            ),
+            Part(
+                _G.mjGEOM_CYLINDER,
+                (0.003, 0.015),
+                pos=(0.062, 0.0, 0.0),
+                quat=_ALONG_X,
+                role="accent",
+                rgba=(0.95, 0.6, 0.1, 1.0),
+            ),
+        ),
+        mass=0.025,
+        friction=(0.8, 0.01, 0.001),
+        rest_height=0.008,
+        footprint_radius=0.1,
+        palette=((0.92, 0.94, 0.96, 1.0), (0.85, 0.9, 0.95, 1.0)),
+    )
+
+
+def _gauze() -> ObjectClass:
+    # A stack of folded 10 x 10 cm gauze swabs, 15 mm thick.
+    return ObjectClass(
+        name="gauze",
+        parts=(Part(_G.mjGEOM_BOX, (0.05, 0.05, 0.0075)),),
+        mass=0.03,
+        friction=(1.1, 0.02, 0.002),
+        rest_height=0.0075,
+        footprint_radius=0.072,
+        palette=((0.97, 0.97, 0.95, 1.0), (0.94, 0.95, 0.97, 1.0), (0.98, 0.96, 0.92, 1.0)),
+    )
+
+
+def _surgical_drape() -> ObjectClass:
+    # A folded disposable drape: 25 x 18 cm, 35 mm thick, sterile blue or green.
+    return ObjectClass(
+        name="surgical_drape",
+        parts=(Part(_G.mjGEOM_BOX, (0.125, 0.09, 0.0175)),),
+        mass=0.35,
+        friction=(1.1, 0.02, 0.002),
+        rest_height=0.0175,
+        footprint_radius=0.155,
+        palette=((0.25, 0.45, 0.75, 1.0), (0.2, 0.55, 0.6, 1.0), (0.3, 0.6, 0.4, 1.0)),
+    )
+
+
+def _aluminum_box() -> ObjectClass:
+    # A sterilisation container (transport box): 30 x 18 x 9 cm, ~1 kg, lid rim and end handles.
+    return ObjectClass(
+        name="aluminum_box",
+        parts=(
+            Part(_G.mjGEOM_BOX, (0.15, 0.09, 0.04)),
+            Part(_G.mjGEOM_BOX, (0.153, 0.093, 0.006), pos=(0.0, 0.0, 0.046)),
+            Part(_G.mjGEOM_BOX, (0.012, 0.04, 0.006), pos=(0.162, 0.0, 0.03), role="accent", rgba=_STEEL),
+            Part(_G.mjGEOM_BOX, (0.012, 0.04, 0.006), pos=(-0.162, 0.0, 0.03), role="accent", rgba=_STEEL),
+        ),
+        mass=1.1,
+        friction=(0.6, 0.01, 0.001),
+        rest_height=0.04,
+        footprint_radius=0.19,
+        palette=((0.78, 0.79, 0.8, 1.0), (0.7, 0.72, 0.75, 1.0), (0.82, 0.8, 0.76, 1.0)),
+    )
+
+
+OBJECT_CLASSES: dict[str, ObjectClass] = {
+    c.name: c
+    for c in (_bottle(), _blue_capped_cup(), _surgical_instrument(), _syringe(), _gauze(), _surgical_drape(),
+              _aluminum_box())
+}  # fmt: skip
+"""The registry of object classes, by class name (in the paper's order)."""
+
+OBJECT_CLASS_NAMES: tuple[str, ...] = tuple(OBJECT_CLASSES)
+
+
+def object_class(name: str, field: str = "objects") -> ObjectClass:
+    """The class called ``name``; an unknown name is a :class:`ConfigError` naming ``field``."""
+    if name not in OBJECT_CLASSES:
+        raise ConfigError(field, name, f"one of {list(OBJECT_CLASSES)}")
+    return OBJECT_CLASSES[name]
+
+
+@dataclass(frozen=True)
+class ObjectInfo:
+    """An object in a compiled scene: its class and the names of its body, free joint and geoms."""
+
+    cls: ObjectClass
+    body: str
+    joint: str
+    geoms: tuple[str, ...]
+    body_geoms: tuple[str, ...]  # the geoms randomization recolours
+
+
+# Objects collide with everything (bit 0: the world and the robot's body; bit 1: the hands; bit 2:
+# other objects; bit 3: the surgeon). The hands carry bit 1 only, so fingers of one hand never
+# collide with each other (their capsules nearly touch by design) but do touch objects and tables.
+OBJECT_CONTYPE = 1 << 2
+OBJECT_CONAFFINITY = 0b1111
+HAND_CONTYPE = 1 << 1
+HAND_CONAFFINITY = 0b1101
+SURGEON_CONTYPE = 1 << 3
+SURGEON_CONAFFINITY = 0b0111
+
+
+def _part_volume(part: Part) -> float:
+    s = part.size
+    if part.type == _G.mjGEOM_BOX:
+        return 8.0 * s[0] * s[1] * s[2]
+    if part.type == _G.mjGEOM_CYLINDER:
+        return 2.0 * np.pi * s[0] ** 2 * s[1]
+    if part.type == _G.mjGEOM_SPHERE:
+        return 4.0 / 3.0 * np.pi * s[0] ** 3
+    raise ConfigError("objects.part.type", part.type, "box, cylinder or sphere")
+
+
+def add_object(
+    spec: mujoco.MjSpec, cls: ObjectClass, name: str, pos: tuple[float, float, float]
+) -> ObjectInfo:
+    """Add one instance of ``cls`` as a free body called ``name`` at world ``pos`` (m)."""
+    body = spec.worldbody.add_body(name=name, pos=list(pos))
+    joint = f"{name}_free"
+    body.add_freejoint(name=joint)
+    volumes = np.array([_part_volume(p) for p in cls.parts])
+    masses = cls.mass * volumes / volumes.sum()
+    geoms: list[str] = []
+    body_geoms: list[str] = []
+    for i, (part, mass) in enumerate(zip(cls.parts, masses, strict=True)):
+        geom = f"{name}_geom{i}"
+        body.add_geom(
+            name=geom, type=part.type, size=list(part.size) + [0.0] * (3 - len(part.size)),
+            pos=list(part.pos), quat=list(part.quat), mass=float(mass), friction=list(cls.friction),
+            rgba=list(cls.palette[0] if part.role == "body" else part.rgba),
+            contype=OBJECT_CONTYPE, conaffinity=OBJECT_CONAFFINITY, condim=4,
+        )  # fmt: skip
+        geoms.append(geom)
+        if part.role == "body":
+            body_geoms.append(geom)
+    return ObjectInfo(cls=cls, body=name, joint=joint, geoms=tuple(geoms), body_geoms=tuple(body_geoms))
