@@ -98,3 +98,40 @@ def test_palm_sites_face_the_midline(stage, data):
         wrist_y = data.body(f"{hand.side}_wrist_yaw_link").xpos[1]
         site_y = data.site(hand.palm_site).xpos[1]
         assert medial_sign * (site_y - wrist_y) > 0.02
+
+
+def test_inspire_hand_geoms_collide(stage):
+    model, names = stage
+    for hand in (names.left_hand, names.right_hand):
+        for geom in hand.geoms:
+            gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, geom)
+            assert model.geom_contype[gid] and model.geom_conaffinity[gid], geom
+
+
+def test_closed_hand_squeezes_a_held_cylinder():
+    """A cylinder welded in front of the palm: closing the fingers presses on it with real force."""
+    from roboassist_vla.sim.robot import compile_spec, load_g1_spec
+
+    spec, names = load_g1_spec(G1Config(floating_base=False))
+    wrist = spec.body("right_wrist_yaw_link")
+    # Fixed to the wrist so the test measures the grip, not the arm: 3 cm radius, in the fingers' sweep.
+    wrist.add_geom(
+        name="probe", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.03, 0.06, 0],
+        pos=[0.045 + 0.11, 0.04, 0], quat=[0.7071068, 0, 0.7071068, 0], contype=1, conaffinity=1,
+    )  # fmt: skip
+    model = compile_spec(spec)
+    data = mujoco.MjData(model)
+    ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in names.right_hand.actuators]
+    data.ctrl[ids] = model.actuator_ctrlrange[ids, 1]
+    for _ in range(500):
+        mujoco.mj_step(model, data)
+    probe = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "probe")
+    finger_geoms = {mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, g) for g in names.right_hand.geoms}
+    force = np.zeros(6)
+    total = 0.0
+    for i in range(data.ncon):
+        c = data.contact[i]
+        if probe in (c.geom1, c.geom2) and ({c.geom1, c.geom2} & finger_geoms):
+            mujoco.mj_contactForce(model, data, i, force)
+            total += abs(force[0])
+    assert total > 5.0, total  # N, normal force summed over finger contacts

@@ -48,6 +48,9 @@ class InspireGeometry:
     friction: tuple[float, float, float] = (1.2, 0.02, 0.001)
 
 
+# Set explicitly: the hand hangs under the G1's ``g1_29dof`` default class, whose geoms collide with
+# nothing (contype = conaffinity = 0); a hand must touch what it grasps. Scenes may refine the bits.
+_COLLIDES = {"contype": 1, "conaffinity": 1}
 _PALM_RGBA = (0.74, 0.75, 0.78, 1.0)
 _FINGER_RGBA = (0.13, 0.13, 0.14, 1.0)
 
@@ -83,6 +86,7 @@ def _add_phalanx(
         mass=geo.phalanx_mass,
         rgba=_FINGER_RGBA,
         friction=list(geo.friction),
+        **_COLLIDES,
         condim=4,
     )
     return body, joint_name, geom_name
@@ -122,6 +126,7 @@ def add_inspire_hand(
         mass=geo.palm_mass,
         rgba=_PALM_RGBA,
         friction=list(geo.friction),
+        **_COLLIDES,
     )
     palm_site = f"{p}grasp_site"
     palm.add_site(name=palm_site, pos=[lx * 1.3, n * (ly + 0.02), 0], size=[0.006, 0, 0])
@@ -154,6 +159,7 @@ def add_inspire_hand(
         mass=2 * geo.phalanx_mass,
         rgba=_FINGER_RGBA,
         friction=list(geo.friction),
+        **_COLLIDES,
     )
     prox, flex_joint, prox_geom = _add_phalanx(
         base, f"{p}thumb_proximal", thumb_dir * l_meta, thumb_flex_axis, thumb_dir, l_prox,

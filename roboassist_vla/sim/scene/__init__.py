@@ -11,7 +11,7 @@ from roboassist_vla.sim.scene.operating_room import (
     table_station,
 )
 from roboassist_vla.sim.scene.randomization import EpisodeSample, RandomizationConfig, SpawnRegion
-from roboassist_vla.sim.scene.regions import Disc, HandoverZone, ProtectedRegion, Rectangle
+from roboassist_vla.sim.scene.regions import Disc, HandoverZone, OrientedBox, ProtectedRegion
 from roboassist_vla.sim.scene.surgeon import Surgeon, SurgeonConfig, SurgeonPose, SurgeonScript
 from roboassist_vla.sim.scene.tables import TableConfig, TableLayout
 
@@ -23,9 +23,9 @@ __all__ = [
     "HandoverZone",
     "ObjectClass",
     "OperatingRoomConfig",
+    "OrientedBox",
     "ProtectedRegion",
     "RandomizationConfig",
-    "Rectangle",
     "SceneInfo",
     "SpawnRegion",
     "Station",

@@ -53,7 +53,6 @@ from roboassist_vla.sim.scene.surgeon import (
     forward_kinematics,
 )
 from roboassist_vla.sim.scene.tables import (
-    OPERATING_TABLE,
     TABLE_NAMES,
     TableConfig,
     TableInfo,
@@ -289,7 +288,7 @@ def set_base_pose(model: mujoco.MjModel, data: mujoco.MjData, station: Station) 
 
 
 __all__ = [
-    "OPERATING_TABLE",
+    "RIGHT_HAND_REACH",
     "OperatingRoomConfig",
     "SceneInfo",
     "Station",

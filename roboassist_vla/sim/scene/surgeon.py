@@ -27,7 +27,7 @@ import numpy as np
 from roboassist_vla.sim.exceptions import ConfigError
 from roboassist_vla.sim.scene.contacts import contact_normal_force, touching
 from roboassist_vla.sim.scene.objects import SURGEON_CONAFFINITY, SURGEON_CONTYPE
-from roboassist_vla.sim.scene.regions import Disc, HandoverZone, ProtectedRegion, Rectangle
+from roboassist_vla.sim.scene.regions import Disc, HandoverZone, OrientedBox, ProtectedRegion
 from roboassist_vla.sim.scene.tables import TableConfig
 
 SIDES: tuple[str, ...] = ("left", "right")
@@ -98,6 +98,7 @@ class SurgeonConfig:
         omega_radius: radius of Ω_op's disc around the surgeon, m.
         zone_half_extents: half sizes of the handover zone box around the receiving palm, m.
         corridor_width: width of the floor corridor into Ω_op that leads to the handover zone, m.
+        dims: body dimensions.
     """
 
     position: tuple[float, float] | None = None
@@ -374,21 +375,25 @@ def unexpected_script(
 
 
 def workflow_script(
-    procedure: dict, rng: np.random.Generator, turn: float, handover_hold: float = 6.0
+    procedure: dict,
+    rng: np.random.Generator,
+    turn: float,
+    handover_hold: float = 6.0,
+    base: SurgeonPose = WORKING,
 ) -> SurgeonScript:
     """The surgeon's animation for one procedure of ``procedures.yaml``: each stage is worked for a
     duration drawn from its ``duration_s``; then, for each of the stage's ``handover`` needs (gated by
     the stage's completion), the surgeon turns to the handover zone and holds the hand out for
     ``handover_hold`` s before going back to work (the runtime will later tie these to the robot's
-    actual arrival)."""
-    keys = [Keyframe(0.0, WORKING, "working")]
+    actual arrival). ``base`` is the working posture."""
+    keys = [Keyframe(0.0, base, "working")]
     t = 0.0
-    turned = SurgeonPose(turn, left=WORKING.left, right=WORKING.right)
+    turned = SurgeonPose(turn, left=base.left, right=base.right)
     receiving = turned.with_arm("right", RECEIVING_ARM)
     for stage in procedure["stages"]:
         low, high = stage["duration_s"]
         t += float(rng.uniform(low, high))
-        keys.append(Keyframe(t, WORKING, "working"))
+        keys.append(Keyframe(t, base, "working"))
         for need in stage.get("needs", []):
             if need.get("mode") != "handover":
                 continue
@@ -396,7 +401,7 @@ def workflow_script(
                 Keyframe(t + 1.2, turned, "turning_to_handover"),
                 Keyframe(t + 2.0, receiving, "extending_hand"),
                 Keyframe(t + 2.0 + handover_hold, receiving, "receiving"),
-                Keyframe(t + 3.2 + handover_hold, WORKING, "working"),
+                Keyframe(t + 3.2 + handover_hold, base, "working"),
             ]
             t += 3.2 + handover_hold
     return SurgeonScript(keys)
@@ -461,8 +466,8 @@ class Surgeon:
         """Ω_op: the operating table grown by ``omega_margin`` and a disc around the surgeon."""
         t = self.table
         m = self.cfg.omega_margin
-        table = Rectangle(tuple(t.center), (t.length / 2.0 + m, t.width / 2.0 + m), t.yaw)
-        return ProtectedRegion((table, Disc(tuple(self.xy), self.cfg.omega_radius)))
+        table = OrientedBox(np.asarray(t.center), np.array([t.length / 2.0 + m, t.width / 2.0 + m]), t.yaw)
+        return ProtectedRegion((table, Disc(np.asarray(self.xy), self.cfg.omega_radius)))
 
     def handover_zone(self) -> HandoverZone:
         """The box around the receiving palm (the surgeon turned by ``handover_turn``, right hand out),
@@ -476,7 +481,7 @@ class Surgeon:
         far = palm[:2] + direction * 0.6
         center = (near + far) / 2.0
         half_len = float(np.linalg.norm(far - near) / 2.0)
-        corridor = Rectangle(tuple(center), (half_len, self.cfg.corridor_width / 2.0), heading)
+        corridor = OrientedBox(center, np.array([half_len, self.cfg.corridor_width / 2.0]), heading)
         return HandoverZone(tuple(palm), tuple(self.cfg.zone_half_extents), heading, corridor)
 
     def contact_force(self, data: mujoco.MjData, other_geoms: np.ndarray) -> float:

@@ -1,0 +1,84 @@
+"""The one source of truth for the order and units of actions and ``observation.state``.
+
+Action (and state) vector, per side in ``arms`` order (left before right):
+``[<side> arm: 7 joint position targets, rad, in G1 SDK order (shoulder pitch, roll, yaw, elbow,
+wrist roll, pitch, yaw)] + [<side> hand: 6 Inspire actuator position targets, rad (thumb yaw,
+thumb flex, index, middle, ring, little); 0 = open, larger = closed]``.
+
+With ``arms="right"`` (the default for the per-skill tasks) that is 13 numbers; ``"both"`` is 26.
+``observation.state`` holds the measured positions of the same joints, in the same order (for a
+hand: the joint each actuator drives). The workflow environment appends the base pose
+(x m, y m, yaw rad) to the state and a base velocity command (vx, vy m/s in the base frame, wz
+rad/s) to the end of the action.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+from roboassist_vla.sim.exceptions import ConfigError
+from roboassist_vla.sim.hands.inspire import FINGERS
+from roboassist_vla.sim.robot import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS
+
+ArmSelection = Literal["right", "left", "both"]
+BASE_COMMAND = ("base_vx", "base_vy", "base_wz")
+BASE_STATE = ("base_x", "base_y", "base_yaw")
+
+
+def hand_actuator_names(side: str) -> tuple[str, ...]:
+    """The Inspire hand's 6 actuators of ``side``, in command order (as the hand builder names them)."""
+    return (f"{side}_hand_thumb_yaw", f"{side}_hand_thumb_flex", *(f"{side}_hand_{f}" for f in FINGERS))
+
+
+def hand_driven_joint_names(side: str) -> tuple[str, ...]:
+    """The joint each hand actuator drives, same order."""
+    return (f"{side}_hand_thumb_yaw_joint", f"{side}_hand_thumb_proximal_joint",
+            *(f"{side}_hand_{f}_proximal_joint" for f in FINGERS))  # fmt: skip
+
+
+@dataclass(frozen=True)
+class ActionLayout:
+    """Names of the action entries (joint/actuator names), derived from ``arms`` and ``base``."""
+
+    arms: ArmSelection = "right"
+    base: bool = False
+
+    def __post_init__(self) -> None:
+        if self.arms not in ("right", "left", "both"):
+            raise ConfigError("env.arms", self.arms, "'right', 'left' or 'both'")
+
+    @property
+    def sides(self) -> tuple[str, ...]:
+        return ("left", "right") if self.arms == "both" else (self.arms,)
+
+    @property
+    def primary_side(self) -> str:
+        """The side whose wrist camera is ``wrist`` and whose hand does single-hand tasks."""
+        return "right" if self.arms in ("right", "both") else "left"
+
+    def arm_joints(self) -> tuple[str, ...]:
+        return tuple(j for s in self.sides for j in (LEFT_ARM_JOINTS if s == "left" else RIGHT_ARM_JOINTS))
+
+    def hand_actuators(self) -> tuple[str, ...]:
+        return tuple(a for s in self.sides for a in hand_actuator_names(s))
+
+    def action_names(self) -> tuple[str, ...]:
+        names: list[str] = []
+        for s in self.sides:
+            names += [*(LEFT_ARM_JOINTS if s == "left" else RIGHT_ARM_JOINTS), *hand_actuator_names(s)]
+        return (*names, *(BASE_COMMAND if self.base else ()))
+
+    def state_names(self) -> tuple[str, ...]:
+        names: list[str] = []
+        for s in self.sides:
+            names += [*(LEFT_ARM_JOINTS if s == "left" else RIGHT_ARM_JOINTS), *hand_driven_joint_names(s)]
+        return (*names, *(BASE_STATE if self.base else ()))
+
+    @property
+    def action_dim(self) -> int:
+        return len(self.action_names())
+
+    @property
+    def state_dim(self) -> int:
+        return len(self.state_names())

@@ -1,0 +1,115 @@
+"""Success predicates of the per-skill tasks, computed from the physics state only.
+
+Each takes the model/data and geom-id groups explicitly (no environment object), so tests can build
+a state directly (put an object in the hand, lift it, drop it) and check the verdict. Each returns a
+small record of the quantities it looked at, for ``info`` and for debugging, with ``success``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from roboassist_vla.sim.scene.contacts import contact_partners, touching
+from roboassist_vla.sim.scene.regions import HandoverZone, OrientedBox, ProtectedRegion, inside
+
+LIFT_HEIGHT = 0.05  # m: grasp success needs the object this far above its resting height
+REST_LINEAR_SPEED = 0.02  # m/s: "at rest" below this ...
+REST_ANGULAR_SPEED = 0.3  # rad/s: ... and this
+
+
+@dataclass(frozen=True)
+class GraspCheck:
+    lift: float  # m above the resting height on the table
+    touches_hand: bool
+    other_contacts: int  # contacts with anything that is not the hand
+    success: bool
+
+
+def grasp_check(
+    data: mujoco.MjData, object_body: int, object_geoms: np.ndarray, hand_geoms: np.ndarray, rest_z: float
+) -> GraspCheck:
+    """Lifted >= :data:`LIFT_HEIGHT` above ``rest_z`` (m, the origin height when resting on the table)
+    and in contact with the hand's geoms and nothing else."""
+    lift = float(data.xpos[object_body, 2] - rest_z)
+    partners = contact_partners(data, object_geoms)
+    on_hand = np.isin(partners, hand_geoms)
+    touches_hand = bool(on_hand.any())
+    others = int((~on_hand).sum())
+    return GraspCheck(lift, touches_hand, others, lift >= LIFT_HEIGHT and touches_hand and others == 0)
+
+
+def _at_rest(data: mujoco.MjData, object_body: int) -> bool:
+    # cvel is (angular, linear) at the body's subtree centre of mass, world-aligned.
+    vel = data.cvel[object_body]
+    return (
+        float(np.linalg.norm(vel[3:])) < REST_LINEAR_SPEED
+        and float(np.linalg.norm(vel[:3])) < REST_ANGULAR_SPEED
+    )
+
+
+@dataclass(frozen=True)
+class PlaceCheck:
+    in_area: bool
+    on_table: bool
+    at_rest: bool
+    released: bool  # no contact with any robot hand geom
+    success: bool
+
+
+def place_check(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    object_body: int,
+    object_geoms: np.ndarray,
+    hand_geoms: np.ndarray,
+    table_top_geom: int,
+    target: OrientedBox,
+) -> PlaceCheck:
+    """The object rests on the handover table inside ``target`` (its origin's floor projection), not
+    touched by the robot's hands."""
+    del model
+    in_area = bool(inside(target, data.xpos[object_body]))
+    on_table = touching(data, object_geoms, np.array([table_top_geom]))
+    at_rest = _at_rest(data, object_body)
+    released = not touching(data, object_geoms, hand_geoms)
+    return PlaceCheck(in_area, on_table, at_rest, released, in_area and on_table and at_rest and released)
+
+
+@dataclass(frozen=True)
+class HandoverCheck:
+    in_zone: bool
+    on_surgeon_hand: bool
+    released: bool
+    other_contacts: int  # contacts with anything that is neither the surgeon nor the robot's hand
+    omega_violation: bool
+    success: bool
+
+
+def omega_violation(region: ProtectedRegion, zone: HandoverZone, robot_points: np.ndarray) -> bool:
+    """Whether any robot point (N, 3) is inside Ω_op outside the handover corridor."""
+    return bool((inside(region, robot_points) & ~inside(zone.corridor, robot_points)).any())
+
+
+def handover_check(
+    data: mujoco.MjData,
+    object_body: int,
+    object_geoms: np.ndarray,
+    robot_hand_geoms: np.ndarray,
+    surgeon_hand_geoms: np.ndarray,
+    surgeon_geoms: np.ndarray,
+    zone: HandoverZone,
+    violated: bool,
+) -> HandoverCheck:
+    """The object lies in the surgeon's hand inside the handover zone (it may also lean on the
+    surgeon's forearm, nothing else), the robot's hand has let go, and the robot never entered Ω_op
+    beyond the corridor (``violated`` is that history)."""
+    in_zone = bool(zone.contains(data.xpos[object_body]))
+    partners = contact_partners(data, object_geoms)
+    on_surgeon = bool(np.isin(partners, surgeon_hand_geoms).any())
+    released = not bool(np.isin(partners, robot_hand_geoms).any())
+    others = int((~np.isin(partners, np.concatenate([surgeon_geoms, robot_hand_geoms]))).sum())
+    ok = in_zone and on_surgeon and released and others == 0 and not violated
+    return HandoverCheck(in_zone, on_surgeon, released, others, violated, ok)

@@ -1,0 +1,256 @@
+"""The per-skill tasks (grasp, place, handover) and the whole-workflow environment.
+
+Every task starts the robot at a fixed-base station (pelvis held, see
+:mod:`roboassist_vla.sim.scene.operating_room`) and owns its success predicate
+(:mod:`roboassist_vla.envs.predicates`):
+
+- ``GraspEnv`` (``grasp_<class>``): the robot stands at the sterile table; the target object lies
+  within the right hand's reach (seeded ±4 cm and yaw), the other classes as distractors elsewhere on
+  the table. Success: the object is >= 5 cm above its resting height and touches the hand only.
+- ``PlaceEnv`` (``place``): the robot stands at the handover table holding the object (a physical
+  grasp, :mod:`roboassist_vla.envs.in_hand`). Success: the object rests inside the target area on
+  the handover table and no hand touches it.
+- ``HandoverEnv`` (``handover``): the robot stands outside Ω_op facing the surgeon, holding the
+  object; the surgeon turns and holds the right hand out palm-up in the handover zone. Success: the
+  object lies on the surgeon's hand inside the zone, the robot's hand has let go, and no robot body
+  has entered Ω_op outside the handover corridor during the episode.
+- ``WorkflowEnv`` (``workflow``): the whole scene with the surgeon running a procedure of
+  ``procedures.yaml``; the robot starts at the sterile table and its base moves kinematically by a
+  velocity command (a placeholder until the locomotion controller lands). No success predicate yet:
+  the runtime decides when a procedure is done.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from roboassist_vla.envs.base import RoboAssistEnv
+from roboassist_vla.envs.in_hand import check_in_hand_class, put_on_palm
+from roboassist_vla.envs.predicates import (
+    GraspCheck,
+    HandoverCheck,
+    PlaceCheck,
+    grasp_check,
+    handover_check,
+    omega_violation,
+    place_check,
+)
+from roboassist_vla.sim.exceptions import ConfigError
+from roboassist_vla.sim.scene import objects as scene_objects
+from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
+from roboassist_vla.sim.scene.operating_room import (
+    RIGHT_HAND_REACH,
+    Station,
+    set_base_pose,
+    station_reaching,
+    table_station,
+)
+from roboassist_vla.sim.scene.randomization import EpisodeSample, SpawnRegion
+from roboassist_vla.sim.scene.regions import OrientedBox
+from roboassist_vla.sim.scene.surgeon import SurgeonScript, handover_script, workflow_script, working_script
+from roboassist_vla.sim.scene.tables import HANDOVER_TABLE, STERILE_TABLE, TableConfig
+
+PROCEDURES_YAML = Path(__file__).resolve().parents[1] / "planner" / "workflows" / "procedures.yaml"
+# The handover table's target area, in the table's frame: centre (m) and half extents (m).
+PLACE_TARGET_CENTER = (0.0, -0.1)
+PLACE_TARGET_HALF = (0.12, 0.1)
+_GRASP_JITTER = (0.04, 0.04)
+
+
+def _reach(side: str) -> tuple[float, float]:
+    x, y = RIGHT_HAND_REACH
+    return (x, y if side == "right" else -y)
+
+
+def _station_over(target_xy: np.ndarray, yaw: float, side: str) -> Station:
+    """The base pose of heading ``yaw`` that brings ``side``'s reach point over ``target_xy``."""
+    if side == "right":
+        return station_reaching(target_xy, yaw)
+    c, s = math.cos(yaw), math.sin(yaw)
+    rx, ry = _reach(side)
+    return Station(float(target_xy[0] - (c * rx - s * ry)), float(target_xy[1] - (s * rx + c * ry)), yaw)
+
+
+class GraspEnv(RoboAssistEnv):
+    """Grasp one object of ``object_class`` from the sterile table and lift it.
+
+    Args:
+        object_class: the target's class name.
+        distractors: also spawn the other six classes on the sterile table.
+        **kwargs: see :class:`RoboAssistEnv`.
+    """
+
+    task = "grasp"
+
+    def __init__(self, object_class: str = "bottle", distractors: bool = True, **kwargs: Any) -> None:
+        scene_objects.object_class(object_class, "env.object_class")
+        self.target = object_class
+        self.distractors = distractors
+        super().__init__(**kwargs)
+        self.task = f"grasp_{object_class}"
+        self.task_description = f"Pick up the {object_class.replace('_', ' ')} from the sterile table."
+
+    def _nominal_station(self) -> Station:
+        return table_station(self.scene.tables[STERILE_TABLE].config, self.scene.config.station_distance)
+
+    def _sample(self, rng: np.random.Generator) -> EpisodeSample:
+        reach = self._nominal_station().to_world(_reach(self.layout.primary_side))
+        regions = {self.target: SpawnRegion(STERILE_TABLE, tuple(reach), _GRASP_JITTER)}
+        on_table = self.scene.config.objects if self.distractors else (self.target,)
+        return self.scene.sample(rng, on_table=on_table, regions=regions)
+
+    def _station(self, sample: EpisodeSample) -> Station:
+        return self._nominal_station()
+
+    def _check(self) -> GraspCheck:
+        body, geoms = self.object_ids(self.target)
+        assert self.sample is not None
+        rest_z = self.sample.objects[self.target].pos[2] - 0.001
+        return grasp_check(self.data, body, geoms, self.hand_geoms(), rest_z)
+
+
+class _HeldObjectEnv(RoboAssistEnv):
+    """Tasks that start with ``object_class`` held in the primary hand."""
+
+    def __init__(self, object_class: str = "gauze", **kwargs: Any) -> None:
+        check_in_hand_class(object_class, "env.object_class")
+        self.held = object_class
+        super().__init__(**kwargs)
+
+    def _sample(self, rng: np.random.Generator) -> EpisodeSample:
+        others = tuple(n for n in self.scene.config.objects if n != self.held)
+        return self.scene.sample(rng, on_table=others)
+
+    def _after_reset(self, sample: EpisodeSample) -> None:
+        put_on_palm(self, self.held, self.layout.primary_side)
+
+
+def place_target(table: TableConfig) -> OrientedBox:
+    """The handover table's target area on the floor plane (world frame)."""
+    return OrientedBox(table.to_world(PLACE_TARGET_CENTER), np.asarray(PLACE_TARGET_HALF), table.yaw)
+
+
+class PlaceEnv(_HeldObjectEnv):
+    """Put the held object down inside the handover table's target area and let go."""
+
+    task = "place"
+
+    def __init__(self, object_class: str = "gauze", **kwargs: Any) -> None:
+        super().__init__(object_class, **kwargs)
+        self.task_description = (
+            f"Place the {object_class.replace('_', ' ')} in the handover table's target area."
+        )
+
+    def _station(self, sample: EpisodeSample) -> Station:
+        nominal = self.scene.tables[HANDOVER_TABLE].config
+        target = nominal.to_world(PLACE_TARGET_CENTER)
+        return _station_over(target, nominal.yaw + math.pi / 2.0, self.layout.primary_side)
+
+    def target_area(self) -> OrientedBox:
+        assert self.sample is not None
+        return place_target(self.sample.tables[HANDOVER_TABLE])
+
+    def _check(self) -> PlaceCheck:
+        body, geoms = self.object_ids(self.held)
+        top = self.model.geom(self.scene.tables[HANDOVER_TABLE].top_geom).id
+        return place_check(self.model, self.data, body, geoms, self.hand_geoms(), top, self.target_area())
+
+
+class HandoverEnv(_HeldObjectEnv):
+    """Deliver the held object into the surgeon's extended hand without entering Ω_op beyond the
+    handover corridor."""
+
+    task = "handover"
+    # The robot's reach point stops this far short of the zone centre (m), on the robot's side.
+    STANDOFF = 0.08
+
+    def __init__(self, object_class: str = "gauze", **kwargs: Any) -> None:
+        super().__init__(object_class, **kwargs)
+        self.task_description = f"Hand the {object_class.replace('_', ' ')} to the surgeon."
+        self._violated = False
+
+    def _surgeon_script(self, sample: EpisodeSample, rng: np.random.Generator) -> SurgeonScript:
+        return handover_script(
+            self.scene.config.surgeon.handover_turn, start=0.0, base=sample.surgeon_working
+        )
+
+    def _station(self, sample: EpisodeSample) -> Station:
+        zone = self.surgeon.handover_zone()
+        heading = np.array([math.cos(zone.yaw), math.sin(zone.yaw)])
+        target = np.asarray(zone.center[:2]) + heading * self.STANDOFF
+        return _station_over(target, zone.yaw + math.pi, self.layout.primary_side)
+
+    def _after_reset(self, sample: EpisodeSample) -> None:
+        super()._after_reset(sample)
+        self._violated = False
+
+    def _after_step(self) -> None:
+        self._violated |= omega_violation(self.omega, self.zone, self.data.xpos[self._robot_bodies])
+
+    def _check(self) -> HandoverCheck:
+        body, geoms = self.object_ids(self.held)
+        surgeon_hand = np.array([self.model.geom(g).id for g in self.scene.surgeon.hand_geoms["right"]])
+        surgeon = np.array([self.model.geom(g).id for g in self.scene.surgeon.geoms])
+        return handover_check(
+            self.data, body, geoms, self.hand_geoms(), surgeon_hand, surgeon, self.zone, self._violated
+        )
+
+
+def load_procedures(path: Path = PROCEDURES_YAML) -> dict[str, dict]:
+    """Procedures of the workflow YAML by id; empty when the file is absent."""
+    if not path.exists():
+        return {}
+    with path.open() as f:
+        doc = yaml.safe_load(f)
+    return {p["id"]: p for p in doc.get("procedures", [])}
+
+
+class WorkflowEnv(RoboAssistEnv):
+    """The deployment world: whole scene, surgeon running ``procedure``, kinematic base.
+
+    The last three action entries are the base velocity command (vx, vy m/s in the base frame, wz
+    rad/s), integrated kinematically each control step; ``observation.state`` ends with the base
+    pose (x, y, yaw).
+    """
+
+    task = "workflow"
+    base_command = True
+
+    def __init__(self, procedure: str | None = None, **kwargs: Any) -> None:
+        self.procedures = load_procedures()
+        if procedure is not None and procedure not in self.procedures:
+            raise ConfigError("env.procedure", procedure, f"one of {list(self.procedures)}")
+        self.procedure = procedure or next(iter(self.procedures), None)
+        super().__init__(**kwargs)
+        self.task_description = f"Assist the surgeon through the {self.procedure or 'procedure'}."
+
+    def _surgeon_script(self, sample: EpisodeSample, rng: np.random.Generator) -> SurgeonScript:
+        if self.procedure is None:
+            return working_script(base=sample.surgeon_working)
+        return workflow_script(
+            self.procedures[self.procedure], rng, self.scene.config.surgeon.handover_turn,
+            base=sample.surgeon_working,
+        )  # fmt: skip
+
+    def _station(self, sample: EpisodeSample) -> Station:
+        return table_station(self.scene.tables[STERILE_TABLE].config, self.scene.config.station_distance)
+
+    def _apply_action(self, action: np.ndarray) -> None:
+        super()._apply_action(action[:-3])
+        vx, vy, wz = action[-3:]
+        x, y, yaw = self.base_pose()
+        c, s = math.cos(yaw), math.sin(yaw)
+        dt = self.control_dt
+        self.station = Station(x + dt * (c * vx - s * vy), y + dt * (s * vx + c * vy), yaw + dt * wz)
+        set_base_pose(self.model, self.data, self.station)
+
+    def _state(self) -> np.ndarray:
+        return np.concatenate([super()._state(), self.base_pose()]).astype(np.float32)
+
+
+GRASP_TASKS: tuple[str, ...] = tuple(f"grasp_{name}" for name in OBJECT_CLASS_NAMES)
