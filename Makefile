@@ -8,7 +8,7 @@ export HF_HOME := $(ROBOASSIST_HOME)/hf
 export TORCH_HOME := $(ROBOASSIST_HOME)/torch
 PY := $(VENV)/bin/python
 
-.PHONY: setup demo test lint bench-render clean
+.PHONY: setup demo test lint bench-render bench-control bench-scene bench-planner bench-safety clean
 
 setup:
 	@bash scripts/bootstrap.sh
@@ -24,6 +24,18 @@ lint: setup
 
 bench-render: setup
 	$(PY) bench/render.py
+
+bench-control: setup
+	$(PY) bench/control.py
+
+bench-scene: setup
+	$(PY) bench/scene.py
+
+bench-planner: setup
+	$(PY) bench/planner.py
+
+bench-safety: setup
+	$(PY) bench/safety.py
 
 clean:
 	rm -rf outputs .pytest_cache

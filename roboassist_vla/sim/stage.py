@@ -12,6 +12,7 @@ import mujoco
 import numpy as np
 
 from roboassist_vla.sim.cameras import GLOBAL_CAMERA, CameraPlacement, add_camera
+from roboassist_vla.sim.physics import set_physics_options
 from roboassist_vla.sim.robot import G1Config, G1Model, compile_spec, load_g1_spec
 
 
@@ -69,8 +70,7 @@ def build_stage(cfg: StageConfig | None = None) -> tuple[mujoco.MjModel, G1Model
     """Compile the stage; returns the model and the names of the robot's parts."""
     cfg = cfg or StageConfig()
     spec, names = load_g1_spec(cfg.robot)
-    spec.option.timestep = cfg.timestep
-    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    set_physics_options(spec, cfg.timestep)
     add_fill_lights(spec)
     add_backdrop(spec)
     add_camera(spec, GLOBAL_CAMERA, cfg.global_camera)

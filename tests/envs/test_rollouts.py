@@ -72,6 +72,9 @@ def test_handing_over_onto_the_surgeons_palm_succeeds_inside_the_corridor(handov
         u = min(k / 40, 1.0)
         action[:7] = (1 - u) * start[:7] + u * above
         action[WRIST_ROLL] = action[WRIST_ROLL] - 1.3 * min(max(k - 50, 0) / 30, 1.0)
+        # Then retract: with elliptic friction cones the gauze clings between the two palms until
+        # the robot's hand lifts away, as a real handover's release-and-retract does.
+        action[SHOULDER_PITCH] -= 0.35 * min(max(k - 85, 0) / 30, 1.0)
         obs, _, terminated, _, info = env.step(action)
         d_min = min(d_min, info["d_min"])
         if terminated:

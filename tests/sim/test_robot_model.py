@@ -57,21 +57,38 @@ def test_masses_are_plausible():
     assert inspire.body_mass.sum() == pytest.approx(body_kg + 2 * hand_kg, abs=1e-6)
 
 
+def _close(model, hand, fingers: bool, thumb: bool, steps: int = 500):
+    data = mujoco.MjData(model)
+    ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in hand.actuators]
+    closed = model.actuator_ctrlrange[ids, 1]
+    data.ctrl[ids[:2]] = closed[:2] if thumb else 0.0  # thumb yaw, thumb flexion
+    data.ctrl[ids[2:]] = closed[2:] if fingers else 0.0  # index, middle, ring, little
+    for _ in range(steps):  # 1 s
+        mujoco.mj_step(model, data)
+    return data
+
+
 def test_closing_the_hand_curls_fingers_with_coupled_distal_joints(stage):
     model, names = stage
-    data = mujoco.MjData(model)
-    hand = names.right_hand
-    ctrl_ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in hand.actuators]
-    data.ctrl[ctrl_ids] = model.actuator_ctrlrange[ctrl_ids, 1]  # fully closed
-    for _ in range(500):  # 1 s
-        mujoco.mj_step(model, data)
     geo = InspireGeometry()
+    data = _close(model, names.right_hand, fingers=True, thumb=False)
     for finger in FINGERS:
         prox = data.joint(f"right_hand_{finger}_proximal_joint").qpos[0]
         dist = data.joint(f"right_hand_{finger}_distal_joint").qpos[0]
-        assert prox > 0.8 * geo.finger_range[1]
+        assert prox > 0.9 * geo.finger_range[1]
         assert dist == pytest.approx(geo.distal_coupling * prox, abs=0.05)
+    data = _close(model, names.right_hand, fingers=False, thumb=True)
     assert data.joint("right_hand_thumb_yaw_joint").qpos[0] > 0.8 * geo.thumb_yaw_range[1]
+
+
+def test_a_full_fist_stops_on_its_own_thumb(stage):
+    """The hand collides with itself: closing everything, the thumb meets the index finger."""
+    model, names = stage
+    data = _close(model, names.right_hand, fingers=True, thumb=True)
+    pairs = {
+        frozenset((model.geom(c.geom1).name, model.geom(c.geom2).name)) for c in data.contact[: data.ncon]
+    }
+    assert frozenset(("right_hand_thumb_distal_geom", "right_hand_index_distal_geom")) in pairs
 
 
 def _rollout(model: mujoco.MjModel, seed: int, steps: int = 200) -> np.ndarray:

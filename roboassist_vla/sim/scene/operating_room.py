@@ -28,6 +28,7 @@ import numpy as np
 
 from roboassist_vla.sim.cameras import GLOBAL_CAMERA, CameraPlacement, add_camera
 from roboassist_vla.sim.exceptions import ConfigError
+from roboassist_vla.sim.physics import set_physics_options
 from roboassist_vla.sim.robot import PELVIS_HEIGHT, G1Config, G1Model, compile_spec, load_g1_spec
 from roboassist_vla.sim.scene.objects import (
     HAND_CONAFFINITY,
@@ -244,8 +245,7 @@ def build_operating_room(
     cfg = cfg or OperatingRoomConfig()
     spec, robot = load_g1_spec(cfg.robot)
     spec.modelname = "roboassist_operating_room"
-    spec.option.timestep = cfg.timestep
-    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    set_physics_options(spec, cfg.timestep)
     robot_bodies, robot_geoms = _prepare_robot(spec, robot)
     add_fill_lights(spec)
     add_backdrop(spec)
