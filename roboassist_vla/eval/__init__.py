@@ -1,0 +1,1 @@
+"""Evaluation: experiments, statistics (Wilson intervals), plots and reports."""

@@ -1,0 +1,70 @@
+"""Interaction history H_t: instruction updates, skill invocations, outcomes, planning calls."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from roboassist_vla.planner.memory import RequestUpdate
+from roboassist_vla.planner.robot_task import ParamValue, TaskStatus
+
+
+@dataclass(frozen=True, slots=True)
+class InstructionRecord:
+    time: float
+    update: RequestUpdate
+
+
+@dataclass(frozen=True, slots=True)
+class SkillInvocation:
+    time: float
+    task_id: str
+    skill: str
+    params: tuple[tuple[str, ParamValue], ...]
+
+
+@dataclass(frozen=True, slots=True)
+class SkillOutcome:
+    time: float
+    task_id: str
+    status: TaskStatus
+    requirement_id: str | None
+    detail: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class PlanningCall:
+    """One task-planning call: what triggered it, where it started, what it cost.
+
+    ``latency_s`` is measured from accepting the trigger to committing the revised queue (wall
+    clock); ``input_tokens``/``output_tokens`` are what the planner sent and received (counted
+    with the real tokenizer, or read from the LLM server's ``usage``).
+    """
+
+    time: float
+    method: str
+    trigger: str
+    k_star: int | None
+    retained: int
+    regenerated: int
+    input_tokens: int
+    output_tokens: int
+    latency_s: float
+    attempts: int = 1
+
+    @property
+    def tokens(self) -> int:
+        return self.input_tokens + self.output_tokens
+
+
+HistoryRecord = InstructionRecord | SkillInvocation | SkillOutcome | PlanningCall
+
+
+def failures(history: tuple[HistoryRecord, ...], requirement_id: str) -> int:
+    """Failed skill executions recorded for ``requirement_id``."""
+    return sum(
+        1
+        for h in history
+        if isinstance(h, SkillOutcome)
+        and h.status is TaskStatus.FAILED
+        and h.requirement_id == requirement_id
+    )
