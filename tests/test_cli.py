@@ -20,8 +20,8 @@ def test_demo_renders_every_camera_to_png(tmp_path):
     out = tmp_path / "views"
     result = _run(
         "demo", f"--output_dir={out}", "--render.width=96", "--render.height=72",
-        "--recording.seconds=1", "--recording.fps=5",
-        "--recording.render.width=64", "--recording.render.height=48",
+        "--episode.walk_timeout_s=1.0", "--episode.approach_timeout_s=0.5", "--episode.log_every_ticks=10",
+        "--episode.render.width=64", "--episode.render.height=48",
     )  # fmt: skip
     assert result.returncode == 0, result.stderr
     for camera in ("global", "head", "left_wrist", "right_wrist"):
@@ -31,9 +31,14 @@ def test_demo_renders_every_camera_to_png(tmp_path):
     assert cv2.imread(str(out / "views.png")).shape == (144, 192, 3)
     assert "MUJOCO_GL=" in result.stdout and "nu=41" in result.stdout
     rows = logged_rows(out / "demo.rrd")
-    for camera in ("global", "head", "left_wrist", "right_wrist"):
-        assert rows[f"/cameras/{camera}"] == 5
-    assert rows["/robot/joints/right_elbow_joint/q"] == 5
+    # 1.5 s of episode at 50 Hz, one frame every 10 ticks: 8 frames (the first leg starts a path).
+    frames = rows["/cameras/global"]
+    assert 6 <= frames <= 8
+    for stream in ("/cameras/head", "/cameras/right_wrist", "/robot/joints/right_elbow_joint/q",
+                   "/safety/l1/clearance_m", "/safety/l1/alpha", "/robot/base"):  # fmt: skip
+        assert rows[stream] == frames, stream
+    report = (out / "report.md").read_text()
+    assert "| to the handover table |" in report and "robot fell: no" in report
 
 
 def test_info_prints_versions_and_model_sizes():
@@ -54,3 +59,12 @@ def test_bad_flag_value_is_a_one_line_error(tmp_path):
 def test_unknown_command_is_refused():
     result = _run("fly")
     assert result.returncode == 2 and "unknown command 'fly'" in result.stderr
+
+
+def test_every_command_prints_its_flags():
+    from roboassist_vla.cli import COMMANDS
+
+    for command in COMMANDS:
+        result = _run(command, "--help")
+        assert result.returncode == 0, (command, result.stderr[-500:])
+        assert "--" in result.stdout, command

@@ -1,9 +1,12 @@
 """`roboassist demo`, the main job at this stage of the project.
 
-Builds the G1 with hands, renders every camera view to PNG, and writes a Rerun recording of a short
-arm-raise-and-grasp motion (kinematic: joint positions are set, not controlled) with the four camera
-streams and the joint states. It grows into the full deployment demo (policy stack in sim, Rerun
-recording, report) as those parts land.
+1. Builds the G1 with Inspire hands on the bare stage and renders every camera to PNG.
+2. Runs the approach episode in the operating room (:mod:`roboassist_vla.runtime.approach_episode`):
+   the RL locomotion policy walks the G1 from the sterile table to the handover table, then toward
+   the surgeon with a goal inside Ω_op, under L1 navigation regulation; the cameras, joints, base
+   path and L1's clearance, α and speeds go to a Rerun recording, the numbers to a short report.
+
+It grows into the full deployment demo (planner, experts, all safety layers) as those parts land.
 """
 
 from __future__ import annotations
@@ -17,24 +20,22 @@ import draccus
 import numpy as np
 
 from roboassist_vla.paths import outputs_root
+from roboassist_vla.runtime.approach_episode import ApproachEpisodeConfig
 from roboassist_vla.sim.rendering import RenderConfig
 from roboassist_vla.sim.robot import G1Config
 
 
 @dataclass
-class RecordingConfig:
-    enable: bool = True
-    seconds: float = 3.0  # of motion
-    fps: int = 10
-    render: RenderConfig = field(default_factory=lambda: RenderConfig(width=320, height=240))
-
-
-@dataclass
 class DemoConfig:
+    """``robot``/``render``: the stage views; ``episode``: the approach episode (``run_episode=false``
+    skips it)."""
+
     output_dir: Path = field(default_factory=lambda: outputs_root() / "demo")
     robot: G1Config = field(default_factory=lambda: G1Config(floating_base=False))
     render: RenderConfig = field(default_factory=RenderConfig)
-    recording: RecordingConfig = field(default_factory=RecordingConfig)
+    episode: ApproachEpisodeConfig = field(default_factory=ApproachEpisodeConfig)
+    # Last on purpose: draccus 0.11 fails reading the docstring of a nested config that ends a class.
+    run_episode: bool = True
 
 
 def contact_sheet(images: Sequence[np.ndarray], columns: int = 2) -> np.ndarray:
@@ -67,40 +68,6 @@ def render_views(model, names, data, cfg: DemoConfig) -> None:
     print(f"  all views      -> {sheet}")
 
 
-def record_motion(model, names, cfg: DemoConfig) -> Path:
-    """Arms from rest to ARMS_FORWARD, then the hands close; logged to ``<output_dir>/demo.rrd``."""
-    import mujoco
-
-    from roboassist_vla.sim.poses import ARMS_FORWARD, HANDS_CLOSED, apply_pose, blend_poses
-    from roboassist_vla.sim.rendering import CameraRenderer
-    from roboassist_vla.viz import RolloutLogger
-
-    rec = cfg.recording
-    path = cfg.output_dir / "demo.rrd"
-    data = mujoco.MjData(model)
-    frames = max(2, round(rec.seconds * rec.fps))
-    joint_names = [model.joint(i).name for i in range(model.njnt)]
-    grasp = {**ARMS_FORWARD, **HANDS_CLOSED}
-    with (
-        CameraRenderer(model, rec.render) as renderer,
-        RolloutLogger(rrd_path=path, recording_id="demo", cameras=names.cameras) as log,
-    ):
-        for k in range(frames):
-            phase = k / (frames - 1)
-            # First half: raise the arms; second half: close the hands.
-            if phase <= 0.5:
-                pose = blend_poses({}, ARMS_FORWARD, phase / 0.5)
-            else:
-                pose = blend_poses(ARMS_FORWARD, grasp, (phase - 0.5) / 0.5)
-            apply_pose(model, data, pose)
-            log.set_time(k / rec.fps, k)
-            log.log_images({camera: renderer.rgb(data, camera) for camera in names.cameras})
-            log.log_joints(joint_names, data.qpos[model.jnt_qposadr])
-    print(f"  rerun recording -> {path}  ({frames} frames x {len(names.cameras)} cameras, "
-          f"{path.stat().st_size / 1e6:.1f} MB; view with `rerun {path}`)")  # fmt: skip
-    return path
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     cfg = draccus.parse(DemoConfig, args=argv, prog="roboassist demo")
     import mujoco
@@ -122,6 +89,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     data = mujoco.MjData(model)
     apply_pose(model, data, ARMS_FORWARD)
     render_views(model, names, data, cfg)
-    if cfg.recording.enable:
-        record_motion(model, names, cfg)
+    if cfg.run_episode:
+        run_episode(cfg)
     return 0
+
+
+def run_episode(cfg: DemoConfig) -> None:
+    """The approach episode, recorded to ``demo.rrd`` and summarised in ``report.md``."""
+    from roboassist_vla.runtime.approach_episode import report_markdown, run_approach_episode
+    from roboassist_vla.viz import RolloutLogger
+
+    episode = cfg.episode
+    rrd = cfg.output_dir / "demo.rrd"
+    print(f"approach episode (seed {episode.seed}): sterile table -> handover table -> toward the surgeon")
+    with RolloutLogger(rrd_path=rrd, recording_id=f"demo-seed{episode.seed}", cameras=episode.cameras) as log:
+        report = run_approach_episode(episode, log)
+    text = report_markdown(report, episode, {"rerun recording": f"`{rrd}` (view with `rerun {rrd}`)"})
+    (cfg.output_dir / "report.md").write_text(text)
+    print(text)
+    print(f"  rerun recording -> {rrd}  ({rrd.stat().st_size / 1e6:.1f} MB)")
+    print(f"  report          -> {cfg.output_dir / 'report.md'}")

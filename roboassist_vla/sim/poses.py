@@ -21,17 +21,6 @@ ARMS_FORWARD: Mapping[str, float] = {
     **{f"{s}_hand_thumb_yaw_joint": 1.0 for s in ("left", "right")},
 }
 
-# Power grasp of the Inspire hands: fingers and thumb flexed, thumb swung over the palm.
-HANDS_CLOSED: Mapping[str, float] = {
-    **{
-        f"{s}_hand_{f}_proximal_joint": 1.3
-        for s in ("left", "right")
-        for f in ("index", "middle", "ring", "little")
-    },
-    **{f"{s}_hand_thumb_yaw_joint": 1.2 for s in ("left", "right")},
-    **{f"{s}_hand_thumb_proximal_joint": 0.45 for s in ("left", "right")},
-}
-
 
 def blend_poses(start: Mapping[str, float], end: Mapping[str, float], alpha: float) -> dict[str, float]:
     """Linear blend ``(1 - alpha) * start + alpha * end`` per joint; a joint missing from one side

@@ -6,16 +6,18 @@ handover table at the origin's +x side and the operating table 2.9 m further alo
 surgeon at its near side (see :mod:`roboassist_vla.sim.scene.tables`). The global camera stands
 behind the robot's side of the room and sees all three tables.
 
-Robot base. The pelvis is a mocap body: held in place it is the "fixed base" the per-skill tasks
-use (manipulation with the pelvis welded where the robot stands at a table), and moved it is the
-kinematic base of the workflow environment, a placeholder until the whole-body controller drives a
-floating base. The lower body and waist are held in the standing pose by the environment's joint PD;
-the robot's bodies are gravity-compensated (the real G1's arm controllers do the same) and its feet
-do not touch the floor (foot contact matters only to a walking controller).
+Robot base, two modes (``G1Config.floating_base``):
 
-Collision groups (contype / conaffinity bits): see :mod:`roboassist_vla.sim.scene.objects`. The
-Inspire hands ship with collisions off (they inherit the stock model's visual-only class); this
-builder turns them on against objects, tables and the surgeon, not against each other.
+- mocap (``False``, the per-skill tasks): held in place the pelvis is the "fixed base" of
+  manipulation at a table; moved, it is the kinematic base of the workflow environment. The lower
+  body and waist are held in the standing pose by the environment's joint PD, the robot's bodies
+  are gravity-compensated (the real G1's arm controllers do the same) and its feet do not touch
+  the floor.
+- walking (``True``): the stock free joint and foot-floor contacts, no compensation, for the RL
+  locomotion policy of :mod:`roboassist_vla.control` (deployment and the navigation demo).
+
+Collision groups (contype / conaffinity bits): see :mod:`roboassist_vla.sim.scene.objects`. This
+builder sets the Inspire hands' bits to meet objects, tables and the surgeon, not each other.
 """
 
 from __future__ import annotations
@@ -79,7 +81,10 @@ class OperatingRoomConfig:
     """Everything the builder needs.
 
     Attributes:
-        robot: the G1 (must be built with ``floating_base=False``: the base is a mocap body here).
+        robot: the G1. With ``floating_base=False`` (per-skill tasks) the pelvis is a mocap body,
+            placed or moved kinematically, and the robot is gravity-compensated; with ``True``
+            (walking, deployment) it keeps its free joint and foot contacts for the locomotion
+            policy, and ``timestep`` must divide the policy's 20 ms tick (e.g. 0.002 s).
         tables: the three tables' sizes and layout.
         surgeon: surgeon placement, size and protected-region parameters.
         objects: object classes present in the scene (one instance each, body named after the class).
@@ -99,10 +104,6 @@ class OperatingRoomConfig:
     randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
 
     def __post_init__(self) -> None:
-        if self.robot.floating_base:
-            raise ConfigError(
-                "robot.floating_base", True, "False (the scene drives the base as a mocap body)"
-            )
         for name in self.objects:
             object_class(name, "scene.objects")
         if len(set(self.objects)) != len(self.objects):
@@ -210,21 +211,24 @@ def _subtree_bodies(body: mujoco.MjsBody) -> list[mujoco.MjsBody]:
     return out
 
 
-def _prepare_robot(spec: mujoco.MjSpec, robot: G1Model) -> tuple[list[str], list[str]]:
-    """Mocap base, gravity compensation, hand collisions on, feet off the floor; returns the robot's
-    body names and colliding geom names."""
+def _prepare_robot(spec: mujoco.MjSpec, robot: G1Model, walking: bool) -> tuple[list[str], list[str]]:
+    """Hand collision bits; unless ``walking``, also a mocap base with gravity compensation and the
+    feet off the floor. Returns the robot's body names and colliding geom names."""
     pelvis = spec.body("pelvis")
-    pelvis.mocap = True
     bodies = _subtree_bodies(pelvis)
     hand_geoms = set(robot.left_hand.geoms + robot.right_hand.geoms)
     geoms: list[str] = []
     for body in bodies:
-        body.gravcomp = 1.0
         for geom in body.geoms:
             if geom.name in hand_geoms:
                 geom.contype, geom.conaffinity = HAND_CONTYPE, HAND_CONAFFINITY
             if geom.contype or geom.conaffinity:
                 geoms.append(geom.name)
+    if walking:  # the locomotion policy balances a free, uncompensated body on its feet
+        return [b.name for b in bodies], geoms
+    pelvis.mocap = True
+    for body in bodies:
+        body.gravcomp = 1.0
     for pair in list(spec.pairs):  # the stock foot-floor pairs
         spec.delete(pair)
     for side in ("left", "right"):
@@ -246,7 +250,7 @@ def build_operating_room(
     spec, robot = load_g1_spec(cfg.robot)
     spec.modelname = "roboassist_operating_room"
     set_physics_options(spec, cfg.timestep)
-    robot_bodies, robot_geoms = _prepare_robot(spec, robot)
+    robot_bodies, robot_geoms = _prepare_robot(spec, robot, walking=cfg.robot.floating_base)
     add_fill_lights(spec)
     add_backdrop(spec)
 
@@ -281,8 +285,15 @@ def build_operating_room(
 
 
 def set_base_pose(model: mujoco.MjModel, data: mujoco.MjData, station: Station) -> None:
-    """Put the robot's (mocap) pelvis at ``station``, at standing height."""
+    """Put the robot's (mocap) pelvis at ``station``, at standing height.
+
+    Raises:
+        ConfigError: the scene was built with a walking (floating) base, which the locomotion
+            controller places instead (``G1Config.base_pos`` / ``base_yaw`` and ``reset``).
+    """
     mocap = model.body_mocapid[model.body("pelvis").id]
+    if mocap < 0:
+        raise ConfigError("robot.floating_base", True, "False for a kinematically placed (mocap) base")
     data.mocap_pos[mocap] = [station.x, station.y, PELVIS_HEIGHT]
     data.mocap_quat[mocap] = [math.cos(station.yaw / 2), 0.0, 0.0, math.sin(station.yaw / 2)]
 
