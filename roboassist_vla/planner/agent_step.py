@@ -219,18 +219,7 @@ class RoboAssistAgent:
                     started,
                 )
             except BackendFailure as err:
-                call = PlanningCall(
-                    state.time,
-                    self.method,
-                    trigger,
-                    k,
-                    0,
-                    0,
-                    err.input_tokens,
-                    err.output_tokens,
-                    _time.perf_counter() - started,
-                    err.attempts,
-                )
+                call = PlanningCall.failed(state.time, self.method, trigger, k, err, started)
                 return StepResult(
                     (), replace(state, aborted=str(err), history=(*state.history, call)), (call,)
                 )

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import time as _time
 from dataclasses import dataclass
+from typing import Any
 
 from roboassist_vla.planner.memory import RequestUpdate
 from roboassist_vla.planner.robot_task import ParamValue, TaskStatus
@@ -54,6 +56,17 @@ class PlanningCall:
     @property
     def tokens(self) -> int:
         return self.input_tokens + self.output_tokens
+
+    @classmethod
+    def failed(
+        cls, time: float, method: str, trigger: str, k_star: int | None, failure: Any, started_s: float
+    ) -> PlanningCall:
+        """A call that ended in a backend failure (``failure`` carries its tokens and attempts):
+        nothing retained or regenerated; latency up to now from ``started_s`` (``perf_counter``)."""
+        return cls(
+            time, method, trigger, k_star, 0, 0, failure.input_tokens, failure.output_tokens,
+            _time.perf_counter() - started_s, failure.attempts,
+        )  # fmt: skip
 
 
 HistoryRecord = InstructionRecord | SkillInvocation | SkillOutcome | PlanningCall

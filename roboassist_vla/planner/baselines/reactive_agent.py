@@ -176,18 +176,7 @@ class ReactiveAgent:
             result = self.backend.plan(request)
             new_tasks, _ = instantiate_plan(request, result, self.skills, state.task_seq)
         except BackendFailure as err:
-            call = PlanningCall(
-                state.time,
-                self.method,
-                trigger,
-                k,
-                0,
-                0,
-                err.input_tokens,
-                err.output_tokens,
-                _time.perf_counter() - started,
-                err.attempts,
-            )
+            call = PlanningCall.failed(state.time, self.method, trigger, k, err, started)
             return replace(state, aborted=str(err), history=(*state.history, call)), (call,)
         latency = _time.perf_counter() - started
         usage = self.backend.account(request, result)
