@@ -131,6 +131,9 @@ def bench_costs() -> None:
         print(f"  {name:<44s} {cost[0]:7.2f} / {cost[1]:7.2f} / {cost[2]:7.2f}{flag}")
 
 
+OSC = SupervisorConfig()
+
+
 def bench_latency() -> None:
     n = 80
     fi = fault_injection
@@ -139,9 +142,8 @@ def bench_latency() -> None:
         "force spike 400 N on arm (> 300 N transient)": fi.force_spike(n, 8, 5, 20, 1, 400.0),
         "joint-velocity burst 25 rad/s (> 20 rad/s)": fi.joint_velocity_burst(n, N_JOINTS, 17, 20, 3, 25.0),
         "blind-zone contact, 0→250 N in 5 ticks (arm)": fi.blind_zone_contact(n, 8, 6, 20, 250.0, 5),
-        "oscillation 8 Hz, 1.5 rad/s (4 changes / 25 ticks)": fi.oscillation(
-            n, N_JOINTS, 3, 20, 50, 1.5, 8.0
-        ),
+        f"oscillation 8 Hz, 1.5 rad/s ({OSC.oscillation_min_sign_changes} changes / "
+        f"{OSC.oscillation_window_ticks} ticks)": fi.oscillation(n, N_JOINTS, 3, 20, 50, 1.5, 8.0),
     }
     force_kinds = (fi.FaultKind.FORCE_SPIKE, fi.FaultKind.BLIND_ZONE_CONTACT)
     print(f"trigger → latched stop (HOLD out of the arbiter), control rate {CONTROL_HZ:.0f} Hz:")

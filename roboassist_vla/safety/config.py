@@ -121,10 +121,13 @@ class SupervisorConfig:
 
     Oscillation (e^O): at least ``oscillation_min_sign_changes`` sign changes of one joint's velocity,
     counting only samples with |q̇| > ``oscillation_amplitude_rad_s``, within the last
-    ``oscillation_window_ticks`` ticks. Defaults (4 changes in 25 ticks = 0.5 s, above 0.5 rad/s)
-    fire on a ≥ 4 Hz limit cycle of a PD loop, while a walking gait (≈ 1 Hz stride; even the knee,
-    which flexes twice per stride, reverses ≈ 2 times per 0.5 s) and single reaching motions
-    (≤ 2 reversals) stay below — to be confirmed on the sim's walking policy.
+    ``oscillation_window_ticks`` ticks. Defaults: 6 changes in 25 ticks (0.5 s) above 0.5 rad/s.
+    n sign changes in T seconds is an oscillation of n / (2 T) Hz, so this fires on a limit cycle of
+    >= 3 Hz (a PD loop ringing), while the walking gait stays below. Measured on the G1's RL
+    locomotion policy at 0.3 and 0.5 m/s: knees and ankles reverse up to 4 times within 25 ticks
+    above 0.5 and 1.0 rad/s (one ankle even above 2.0), so the earlier default of 4 latched every
+    walk after ~0.7 s; with 6, 8 s of walking at 0, 0.3 and 0.5 m/s never latched
+    (`tests/runtime/test_supervised_whole_body.py`). Single reaching motions reverse at most twice.
     """
 
     hand_force_limit_n: float = 140.0
@@ -135,7 +138,7 @@ class SupervisorConfig:
     joint_velocity_limit_fraction: float = 1.0
     joint_velocity_persistence_ticks: int = 1
     oscillation_window_ticks: int = 25
-    oscillation_min_sign_changes: int = 4
+    oscillation_min_sign_changes: int = 6
     oscillation_amplitude_rad_s: float = 0.5
     control_rate_hz: float = 50.0
 

@@ -1,0 +1,105 @@
+"""L3 and the arbiter on the walking G1: each :class:`~roboassist_vla.control.WholeBodyCommand` is arbitrated.
+
+:class:`SupervisedWholeBody` sits in front of a :class:`~roboassist_vla.control.WholeBodyController`
+(floating base, RL locomotion). Each 50 Hz tick it reads proprioception (:mod:`.proprioception`),
+steps the :class:`~roboassist_vla.safety.RuntimeSupervisor` and passes the command through the
+:class:`~roboassist_vla.safety.SafetyArbiter` (L3 > L1 here; L2 belongs to the handover skill, see
+:mod:`.supervised_control`), with the pelvis clearance d to Ω_op for L1. The arbiter's L1 replaces
+the controller's ``regulate`` hook for commands sent through this class: build the controller
+without :class:`~.navigation_safety.L1VelocityRegulator`, or α(d) is applied twice.
+
+Latched ⇒ the damped hold of a standing humanoid: base velocity command zero (the locomotion policy
+keeps balancing on the spot: legs cannot be frozen without falling), every waist/arm joint held by
+the controller's PD at the posture captured at the latching tick, hands keep their last targets;
+every motion command is rejected until an explicit recovery with no anomaly present.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+
+import mujoco
+import numpy as np
+
+from roboassist_vla.control import (
+    STAND_STILL,
+    TickReport,
+    VelocityCommand,
+    WholeBodyCommand,
+    WholeBodyController,
+)
+from roboassist_vla.control.whole_body_controller import UPPER_BODY_JOINTS
+from roboassist_vla.runtime.proprioception import G1_MONITORED_LINKS, ProprioceptionReader
+from roboassist_vla.runtime.sim_faults import SimFault
+from roboassist_vla.safety.arbiter import ArbiterResult, InterventionLog, SafetyArbiter
+from roboassist_vla.safety.clearance import ProtectedRegion
+from roboassist_vla.safety.command import BaseVelocity, MotionCommand
+from roboassist_vla.safety.config import SafetyConfig
+from roboassist_vla.safety.navigation_regulator import NavigationRegulator
+from roboassist_vla.safety.runtime_supervisor import RuntimeSupervisor, SupervisorStatus
+from roboassist_vla.sim.robot import G1_BODY_JOINTS
+
+
+@dataclass(frozen=True, eq=False)
+class WholeBodyTick:
+    status: SupervisorStatus
+    result: ArbiterResult
+    report: TickReport
+
+
+class SupervisedWholeBody:
+    """See the module docstring. ``faults`` run after arbitration, right before the tick's physics."""
+
+    def __init__(
+        self,
+        controller: WholeBodyController,
+        region: ProtectedRegion | Callable[[], ProtectedRegion],
+        cfg: SafetyConfig | None = None,
+        l3: bool = True,
+    ) -> None:
+        self.controller = controller
+        self.cfg = cfg or SafetyConfig()
+        self.l3 = l3
+        self._region = region if callable(region) else (lambda: region)
+        self.proprioception = ProprioceptionReader(controller.model, G1_BODY_JOINTS, G1_MONITORED_LINKS)
+        self.supervisor = RuntimeSupervisor(
+            self.cfg.supervisor, self.proprioception.velocity_limits, self.proprioception.link_regions
+        )
+        self.log = InterventionLog()
+        self.arbiter = SafetyArbiter(NavigationRegulator.from_config(self.cfg.navigation), self.log)
+        self._upper = [G1_BODY_JOINTS.index(j) for j in UPPER_BODY_JOINTS]
+        self.faults: Sequence[SimFault] = ()
+        self.ticks = 0
+
+    def step(self, data: mujoco.MjData, command: WholeBodyCommand, recovery: bool = False) -> WholeBodyTick:
+        now = float(data.time)
+        status = self.supervisor.step(self.proprioception.read(data, now), recovery)
+        if not self.l3:
+            status = replace(status, latched=False, terminate_skill=False, reason="L3 off")
+        state = self.controller.base_state(data)
+        v = command.base_velocity
+        motion = MotionCommand(
+            base=BaseVelocity(v.vx, v.vy, v.yaw_rate),
+            arm_targets=np.fromiter(command.joint_targets.values(), float) if command.joint_targets else None,
+            hand_targets=np.fromiter(command.hand_targets.values(), float) if command.hand_targets else None,
+        )
+        result = self.arbiter.arbitrate(
+            now, motion, status, None, self._region().clearance((state.x, state.y))
+        )
+        if result.command.hold:
+            hold = self.supervisor.hold_posture
+            assert hold is not None, "latched without a hold posture"
+            executed = WholeBodyCommand(
+                STAND_STILL, dict(zip(UPPER_BODY_JOINTS, hold[self._upper], strict=True))
+            )
+        else:
+            b = result.command.base
+            executed = WholeBodyCommand(VelocityCommand(b.vx, b.vy, b.yaw_rate), command.joint_targets,
+                                        command.hand_targets)  # fmt: skip
+        tick = round(now / self.controller.model.opt.timestep / self.controller.policy.decimation)
+        for fault in self.faults:
+            fault.apply(self.controller.model, data, tick)
+        report = self.controller.step(data, executed)
+        self.ticks += 1
+        return WholeBodyTick(status, result, report)
