@@ -6,6 +6,7 @@ Pure Python (no numpy), so the planner benchmark and fast tests can use it.
 from __future__ import annotations
 
 import math
+import random
 from collections.abc import Sequence
 from dataclasses import dataclass
 from statistics import NormalDist
@@ -83,3 +84,49 @@ def percentile(values: Sequence[float], q: float) -> float:
     lo = math.floor(pos)
     hi = min(lo + 1, len(xs) - 1)
     return xs[lo] + (xs[hi] - xs[lo]) * (pos - lo)
+
+
+@dataclass(frozen=True, slots=True)
+class Ratio:
+    """Ratio of means Σnum / Σden with a percentile-bootstrap interval over paired samples."""
+
+    value: float
+    low: float
+    high: float
+    n: int
+    confidence: float = 0.95
+
+    def __str__(self) -> str:
+        return f"{self.value:.2f}x [{self.low:.2f}, {self.high:.2f}]"
+
+
+def paired_ratio(
+    num: Sequence[float],
+    den: Sequence[float],
+    confidence: float = 0.95,
+    resamples: int = 2000,
+    seed: int = 0,
+) -> Ratio:
+    """mean(num) / mean(den) over pairs (num[i], den[i]) — e.g. one method's and a baseline's value
+    on the same seeded episode — with a percentile-bootstrap interval that resamples the pairs.
+
+    Deterministic for a given ``seed``; NaNs when there are no pairs or the denominator sums to 0.
+    """
+    if len(num) != len(den):
+        raise ValueError(f"need paired samples, got {len(num)} and {len(den)}")
+    if not 0 < confidence < 1:
+        raise ValueError(f"confidence={confidence} must be in (0, 1)")
+    n = len(num)
+    total = sum(den)
+    if n == 0 or total == 0:
+        return Ratio(math.nan, math.nan, math.nan, n, confidence)
+    value = sum(num) / total
+    rng = random.Random(seed)
+    draws = []
+    for _ in range(resamples):
+        idx = [rng.randrange(n) for _ in range(n)]
+        d = sum(den[i] for i in idx)
+        if d:
+            draws.append(sum(num[i] for i in idx) / d)
+    alpha = (1 - confidence) / 2
+    return Ratio(value, percentile(draws, 100 * alpha), percentile(draws, 100 * (1 - alpha)), n, confidence)

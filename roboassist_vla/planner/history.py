@@ -52,10 +52,17 @@ class PlanningCall:
     output_tokens: int
     latency_s: float
     attempts: int = 1
+    #: Part of ``input_tokens`` served from the server's prompt cache (the static system prompt).
+    cached_input_tokens: int = 0
 
     @property
     def tokens(self) -> int:
         return self.input_tokens + self.output_tokens
+
+    @property
+    def uncached_tokens(self) -> int:
+        """Tokens the server had to prefill or generate: ``tokens`` minus cached input."""
+        return self.tokens - self.cached_input_tokens
 
     @classmethod
     def failed(

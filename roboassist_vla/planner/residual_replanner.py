@@ -130,6 +130,7 @@ def regenerate(
         state.track,
         history_lines(state.history, history_window),
         skills,
+        prefix_cached=any(isinstance(h, PlanningCall) for h in state.history),
     )
     result = backend.plan(request)
     new_tasks, gate_nodes = instantiate_plan(request, result, skills, state.task_seq)
@@ -150,6 +151,7 @@ def regenerate(
         usage.output_tokens,
         latency,
         result.attempts,
+        usage.cached_input_tokens,
     )
     blocked = (result.blocked, state.world) if result.blocked else None
     new_state = replace(

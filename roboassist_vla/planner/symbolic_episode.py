@@ -26,7 +26,9 @@ Metrics (as the paper defines them):
 * replanning latency — from accepting the request update to committing the revised queue:
   measured wall-clock planner time, and the modeled end-to-end time the runtime would see with an
   LLM (``overhead + input/prefill_rate + output/decode_rate`` per call, plus any interrupt wait);
-* post-update tokens — planning input + output tokens from the update to the end of the trial.
+* post-update tokens — planning input + output tokens from the update to the end of the trial
+  (every token sent counts; the part of the input a prefix-caching server would serve from its
+  cache is reported separately as ``post_update_uncached_tokens``).
 """
 
 from __future__ import annotations
@@ -95,11 +97,15 @@ class SymbolicEpisodeConfig:
     planner_overhead_s: float = 0.3
     prefill_tokens_per_s: float = 5000.0
     decode_tokens_per_s: float = 150.0
+    #: Model a prefix-caching server: input tokens served from the prompt cache (the static system
+    #: prompt, ``PlanningCall.cached_input_tokens``) cost no prefill time. Off by default.
+    prompt_cache: bool = False
 
     def planning_time(self, call: PlanningCall) -> float:
+        prefill = call.input_tokens - (call.cached_input_tokens if self.prompt_cache else 0)
         return (
             self.planner_overhead_s
-            + call.input_tokens / self.prefill_tokens_per_s
+            + prefill / self.prefill_tokens_per_s
             + call.output_tokens / self.decode_tokens_per_s
         )
 
@@ -155,6 +161,8 @@ class EpisodeResult:
     post_update_calls: int
     post_update_regenerated: int
     planning_calls: tuple[PlanningCall, ...] = ()
+    #: ``post_update_tokens`` minus the input served from the prompt cache (reported beside it).
+    post_update_uncached_tokens: int = 0
 
 
 def draw_episode(seed: int, config: SymbolicEpisodeConfig, workflow: WorkflowKnowledge) -> EpisodeSpec:
@@ -506,6 +514,7 @@ class _Episode:
             len(post),
             sum(c.regenerated for c in post),
             tuple(c for _, c in self.calls),
+            sum(c.uncached_tokens for c in post),
         )
 
 

@@ -34,6 +34,8 @@ class ScriptedServer:
         self.script: list[tuple[str, object]] = []
         self.requests: list[dict[str, object]] = []
         self.headers: list[dict[str, str]] = []
+        #: When set, replies report ``usage.prompt_tokens_details.cached_tokens`` (prompt-cache hits).
+        self.cached_tokens: int | None = None
         outer = self
 
         class Handler(BaseHTTPRequestHandler):
@@ -70,6 +72,8 @@ class ScriptedServer:
                         "total_tokens": 0,
                     },
                 }
+                if outer.cached_tokens is not None:
+                    reply["usage"]["prompt_tokens_details"] = {"cached_tokens": outer.cached_tokens}  # type: ignore[index]
                 data = json.dumps(reply).encode()
                 try:
                     self.send_response(200)
@@ -241,3 +245,18 @@ def _planned(task):
     from roboassist_vla.planner.backends.base import PlannedTask
 
     return PlannedTask(task.skill, task.params, task.requirement_id, task.role)
+
+
+def test_prompt_cache_hits_are_read_from_usage(server: ScriptedServer, request_: PlanRequest) -> None:
+    """vLLM/OpenAI report cached prompt tokens in usage.prompt_tokens_details; they stay a subset of
+    the input tokens, which still all count."""
+    server.cached_tokens = 64
+    server.script = [("plan", _good(request_))]
+    usage = _backend(server).plan(request_).usage
+    assert (usage.input_tokens, usage.cached_input_tokens, usage.output_tokens) == (101, 64, 20)
+    server.cached_tokens = 10_000  # a server over-reporting is clipped to the prompt
+    server.script = [("plan", _good(request_))]
+    assert _backend(server).plan(request_).usage.cached_input_tokens == 102
+    server.cached_tokens = None
+    server.script = [("plan", _good(request_))]
+    assert _backend(server).plan(request_).usage.cached_input_tokens == 0

@@ -2,7 +2,8 @@
 
 A request carries what the method decided to regenerate: the state the new tasks start from
 (for residual replanning, the expected state after the retained prefix), the requirements to
-serve in order, the retained pending tasks (context only), the gating nodes and recent history.
+serve in order, the retained unfinished tasks (context only: the prompt references them by id, their
+expected effects are already in the start state), the gating nodes and recent history.
 A backend returns tasks as (skill, params, requirement, role); the replanner instantiates them
 through the skill library, so p_j and e_j always come from K, never from the backend.
 """
@@ -32,6 +33,9 @@ class PlanRequest:
     skills: SkillLibrary
     #: Free-form context representation (the flat context of the Reactive agent).
     flat_status: tuple[tuple[str, bool], ...] | None = None
+    #: An earlier planning call of this session sent the same static system prompt, so a
+    #: prefix-caching server holds it (deterministic runs count it as cached input).
+    prefix_cached: bool = False
 
 
 @dataclass(frozen=True, slots=True)

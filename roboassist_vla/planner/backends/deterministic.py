@@ -11,7 +11,8 @@ For each requirement r (in the required order), starting from the request's star
 progressing s through each task's effect. A requirement whose object is on no site and in no hand
 cannot be served: the plan stops before it and reports it as ``blocked``. The prompt an LLM would
 have been sent and the JSON it would have replied are counted with the real tokenizer, so
-deterministic runs report comparable token usage.
+deterministic runs report comparable token usage (with the static system prompt counted as
+cached input for every call of a session after its first).
 """
 
 from __future__ import annotations
@@ -117,7 +118,11 @@ class DeterministicBackend:
     def account(self, request: PlanRequest, result: PlanResult) -> TokenUsage:
         if result.usage is not None:
             return result.usage
+        messages = build_messages(request)
+        # The system message is the static prefix; once a session has sent it, it is served cached.
+        cached = self.counter.count_message(messages[0]) if request.prefix_cached else 0
         return TokenUsage(
-            self.counter.count_messages(build_messages(request)),
+            self.counter.count_messages(messages),
             self.counter.count(plan_json(result.tasks, result.blocked)),
+            cached,
         )

@@ -6,8 +6,9 @@ with the serialized context as messages and a JSON schema generated from the ski
 before it is returned; a malformed, unknown-skill, bad-parameter or invalid reply, an HTTP error
 or a timeout costs one attempt, the validation error is fed back to the model, and after
 ``max_attempts`` the call raises :class:`BackendFailure`. An unvalidated LLM plan therefore never
-reaches the executor. Token usage is read from the response's ``usage`` field (counted with the
-offline tokenizer only when a server omits it).
+reaches the executor. Token usage is read from the response's ``usage`` field, including the
+prompt-cache hits in ``usage.prompt_tokens_details.cached_tokens`` where the server reports them
+(counted with the offline tokenizer only when a server omits ``usage``).
 """
 
 from __future__ import annotations
@@ -95,7 +96,11 @@ class OpenAIChatBackend:
             raise PlannerError("choices[0].message.content is not a string")
         usage = data.get("usage")
         if isinstance(usage, dict) and "prompt_tokens" in usage and "completion_tokens" in usage:
-            return content, TokenUsage(int(usage["prompt_tokens"]), int(usage["completion_tokens"]))
+            prompt = int(usage["prompt_tokens"])
+            details = usage.get("prompt_tokens_details")
+            cached = details.get("cached_tokens") if isinstance(details, dict) else None
+            cached = min(max(int(cached), 0), prompt) if isinstance(cached, int | float) else 0
+            return content, TokenUsage(prompt, int(usage["completion_tokens"]), cached)
         return content, TokenUsage(self.counter.count_messages(messages), self.counter.count(content))
 
     def plan(self, request: PlanRequest) -> PlanResult:

@@ -3,38 +3,95 @@
 The same builder serves every method, so token differences come only from what each method asks
 to regenerate (residual: the suffix after k*; FullReplan: every pending task; Reactive: the
 remaining plan over its flat context), never from different wording.
+
+What the context holds, and why (the paper's C_t = ⟨s_t, Z_t, K, M_t, H_t⟩ as each method needs it):
+
+* ``state`` — the state the new tasks start from: the revalidated s_t progressed through the
+  expected effects e_j of the retained unfinished tasks. That *is* the prefix's contribution the
+  suffix must be compatible with, so the retained tasks are referenced, not re-described:
+  ``retained`` gives their ids (as ranges) and the requirements they deliver, in order.
+* ``requirements`` — the open requirements the method regenerates tasks for (residual: those the
+  retained prefix does not deliver; FullReplan: every open one), and ``human_process`` only the
+  nodes that gate them (the Reactive agent sends its flat ``status`` instead).
+* ``history`` — the same window of H_t for every method.
+* the system message — instructions and the skill library K: static, identical for every call
+  and method, hence a cacheable prefix (see :mod:`~roboassist_vla.planner.backends.tokens`).
 """
 
 from __future__ import annotations
 
 import json
+import re
+from collections.abc import Iterable
 from functools import cache
 
 from roboassist_vla.planner.backends.base import PlannedTask, PlanRequest
+from roboassist_vla.planner.robot_task import RobotTask, TaskRole
 from roboassist_vla.planner.skills import SkillLibrary
 
 
-def _dumps(obj: object) -> str:
+def compact_json(obj: object) -> str:
+    """JSON as it is sent to the planner (no whitespace, UTF-8 kept)."""
     return json.dumps(obj, separators=(",", ":"), ensure_ascii=False)
+
+
+_dumps = compact_json
 
 
 @cache
 def system_prompt(skills: SkillLibrary) -> str:
     return (
         "You are the task-level planner of a humanoid surgical assistant. Plan robot tasks that deliver the "
-        "listed requirements in the given order, starting from `state`. Retained tasks run first; do not "
-        "repeat them. Each delivery is one handover or place task with role 'deliver'; navigation, grasps "
-        "and stowing have role 'prepare' or 'stow'. Every task's physical precondition must hold when it "
-        "is reached. Human readiness is handled by gates, not by you. If a requirement cannot be served "
-        "(its object is nowhere), stop before it and name it in 'blocked'. Reply with JSON only: "
+        "listed requirements in the given order, starting from `state`: the state after the retained tasks "
+        "(by id), which run first; do not repeat them. Each delivery is one handover or place task with "
+        "role 'deliver'; navigation, grasps and stowing have role 'prepare' or 'stow'. Every task's "
+        "physical precondition must hold when it is reached. Human readiness is handled by gates, not by "
+        "you. If a requirement cannot be served (its object is nowhere), stop before it and name it in "
+        "'blocked'. Reply with JSON only: "
         '{"tasks":[{"skill":...,"params":{...},"requirement":<id or null>,"role":...}],"blocked":null}.\n'
         "Skills: " + "; ".join(skills.describe())
     )
 
 
 def task_signature(skill: str, params: dict[str, object]) -> str:
-    """``grasp_gauze(right,sterile_table)``: a retained task as context, in as few tokens as it takes."""
+    """``grasp_gauze(right,sterile_table)``: a skill invocation for the history lines, in few tokens."""
     return f"{skill}({','.join(str(v) for v in params.values())})"
+
+
+_TASK_ID = re.compile(r"t(\d+)")
+
+
+def id_ranges(task_ids: Iterable[str]) -> str:
+    """``t3,t4,t5,t9`` → ``"t3-t5,t9"``: consecutive generated ids as ranges, others as they are."""
+    parts: list[str] = []
+    run: list[int] = []
+
+    def flush() -> None:
+        if run:
+            parts.append(f"t{run[0]}" if len(run) == 1 else f"t{run[0]}-t{run[-1]}")
+            run.clear()
+
+    for task_id in task_ids:
+        m = _TASK_ID.fullmatch(task_id)
+        if m is None:
+            flush()
+            parts.append(task_id)
+            continue
+        n = int(m.group(1))
+        if run and n != run[-1] + 1:
+            flush()
+        run.append(n)
+    flush()
+    return ",".join(parts)
+
+
+def retained_json(retained: Iterable[RobotTask]) -> dict[str, object] | None:
+    """The retained prefix by reference: task ids and the requirements it delivers, in order."""
+    tasks = tuple(retained)
+    if not tasks:
+        return None
+    delivers = [t.requirement_id for t in tasks if t.role is TaskRole.DELIVER and t.requirement_id]
+    return {"tasks": id_ranges(t.task_id for t in tasks), "delivers": delivers}
 
 
 def context_json(request: PlanRequest) -> dict[str, object]:
@@ -42,7 +99,7 @@ def context_json(request: PlanRequest) -> dict[str, object]:
     context: dict[str, object] = {
         "trigger": request.trigger,
         "state": request.start_state.to_json(),
-        "retained": [task_signature(t.skill, t.params_dict) for t in request.retained],
+        "retained": retained_json(request.retained),
         "requirements": [r.to_json() for r in request.requirements],
     }
     if request.flat_status is not None:

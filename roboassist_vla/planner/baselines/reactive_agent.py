@@ -171,6 +171,7 @@ class ReactiveAgent:
             history_lines(state.history, self.config.history_window),
             self.skills,
             flat_status=state.status,
+            prefix_cached=any(isinstance(h, PlanningCall) for h in state.history),
         )
         try:
             result = self.backend.plan(request)
@@ -191,6 +192,7 @@ class ReactiveAgent:
             usage.output_tokens,
             latency,
             result.attempts,
+            usage.cached_input_tokens,
         )
         new = replace(
             state,
