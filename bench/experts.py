@@ -1,0 +1,79 @@
+"""Scripted-expert benchmark: success rate of the per-object grasp expert in ``GraspEnv``.
+
+Run: ``.venv/bin/python bench/experts.py [--episodes 50] [--classes bottle,syringe] [--workers 2]``
+(CPU only, state observations, no rendering; ~1-2 min per class and core at 50 episodes).
+
+Per object class: successes over seeded episodes (seeds 0..N-1) with the 95% Wilson interval, mean
+episode length in control steps (30 fps; a successful episode ends at success, a failed one runs the
+task's 240 steps), wall ms per control step (physics + IK + expert), and for the failures the phase
+the expert had reached and the highest lift (m), which tell approach / grasp / lift failures apart.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+from collections import Counter
+from concurrent.futures import ProcessPoolExecutor
+
+import roboassist_vla.sim  # noqa: F401  (MUJOCO_GL before mujoco is imported)
+from roboassist_vla.data.experts import EpisodeResult, GraspExpert, run_episode
+from roboassist_vla.envs.registration import EPISODE_STEPS
+from roboassist_vla.envs.tasks import GraspEnv
+from roboassist_vla.eval.statistics import wilson_interval
+from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
+
+
+def _run_chunk(args: tuple[str, list[int]]) -> list[EpisodeResult]:
+    name, seeds = args
+    env = GraspEnv(name, obs_type="state")
+    expert = GraspExpert(env)
+    try:
+        return [run_episode(env, expert, s, EPISODE_STEPS["grasp"]) for s in seeds]
+    finally:
+        env.close()
+
+
+def bench_class(name: str, episodes: int, pool: ProcessPoolExecutor, workers: int) -> list[EpisodeResult]:
+    seeds = list(range(episodes))
+    chunks = [(name, seeds[i::workers]) for i in range(workers) if seeds[i::workers]]
+    results = [r for chunk in pool.map(_run_chunk, chunks) for r in chunk]
+    return sorted(results, key=lambda r: r.seed)
+
+
+def report(name: str, results: list[EpisodeResult], wall: float) -> str:
+    ok = sum(r.success for r in results)
+    ci = wilson_interval(ok, len(results))
+    steps = sum(r.steps for r in results) / len(results)
+    ms = sum(r.ms_per_step * r.steps for r in results) / sum(r.steps for r in results)
+    failures = [r for r in results if not r.success]
+    where = Counter(r.phase for r in failures)
+    lifted = sum(r.max_lift > 0.01 for r in failures)
+    fail = ", ".join(f"{p}: {n}" for p, n in where.most_common()) or "-"
+    return (
+        f"{name:20s} {ok:3d}/{len(results):<3d} {ci!s:28s} len {steps:6.1f}  {ms:5.1f} ms/step  "
+        f"wall {wall:5.1f} s  failures end in [{fail}], {lifted} lifted > 1 cm"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--episodes", type=int, default=50)
+    parser.add_argument("--classes", default=",".join(OBJECT_CLASS_NAMES))
+    parser.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
+    args = parser.parse_args()
+    names = [c.strip() for c in args.classes.split(",") if c.strip()]
+    print(f"grasp expert, {args.episodes} seeded episodes per class, {args.workers} worker(s), "
+          f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs")  # fmt: skip
+    print(f"{'class':20s} {'succ':7s} {'rate [95% Wilson]':28s}")
+    with ProcessPoolExecutor(args.workers) as pool:
+        for name in names:
+            start = time.perf_counter()
+            results = bench_class(name, args.episodes, pool, args.workers)
+            print(report(name, results, time.perf_counter() - start), flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,295 @@
+"""The per-object grasp expert for :class:`~roboassist_vla.envs.tasks.GraspEnv`.
+
+A script of phases on top of the control layer's palm IK (:class:`~roboassist_vla.control.ArmIK`
+through the rate-limited :class:`~roboassist_vla.control.CartesianArmController`) and the Inspire
+hand's servo presets (:class:`~roboassist_vla.control.HandController`):
+
+1. ``reach``: palm up and over to a waypoint above the pre-grasp pose (clear of the table edge).
+2. ``pregrasp``: down to the pre-grasp pose beside / above the object, hand open.
+3. ``approach``: a straight move into the grasp pose (read from the object's pose at that moment).
+4. ``close``: the hand closes to the class's grasp shape over a few steps, then settles.
+5. ``lift``: straight up; ``hold`` keeps the lifted pose until the episode ends.
+
+Poses are computed in the robot (pelvis) frame from the object's privileged pose (``info``). How to
+grasp is a :class:`GraspStyle` per object class: the palm orientation, the grasp point relative to
+the object, the pre-grasp offset, the closed hand shape. Each episode's randomisation (grasp point
+jitter of a few mm, arm speed, phase dwell times, closing time) comes from the seed of
+:meth:`GraspExpert.reset`. Lengths in metres, angles in radians, times in control steps.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any, Literal
+
+import mink
+import numpy as np
+
+from roboassist_vla.control import (
+    ArmIK,
+    ArmIKConfig,
+    CartesianArmConfig,
+    CartesianArmController,
+    HandController,
+    PalmTarget,
+)
+from roboassist_vla.data.experts.base import ScriptedExpert
+from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
+
+if TYPE_CHECKING:
+    from roboassist_vla.envs.tasks import GraspEnv
+
+Palm = Literal["side", "top"]
+
+
+@dataclass(frozen=True)
+class GraspStyle:
+    """How to grasp one object class.
+
+    Attributes:
+        palm: ``"side"``: fingers forward, palm facing the robot's left (+y), thumb up: a wrap around
+            an upright object; ``"top"``: palm down, fingers forward, thumb to the left.
+        offset: grasp point (the palm site) relative to the object's origin, in the grasp frame
+            (robot-frame axes, turned by the object's yaw when ``follow_yaw``), m.
+        pregrasp: pre-grasp point relative to the grasp point, grasp frame, m.
+        closed: closed hand shape, fractions of each servo's range (thumb yaw, thumb flex, index,
+            middle, ring, little).
+        preshape: hand shape held from the start until closing (e.g. the thumb swung out), fractions.
+        follow_yaw: turn the grasp frame (and the palm) with the object's yaw, modulo ``yaw_period``.
+        yaw_period: the object's symmetry period about z, rad (pi: a box or a bar).
+        palm_yaw: extra turn of the palm about the vertical, rad.
+        squeeze: while closing, the palm moves this far from the grasp point (grasp frame, m): pressing
+            the object against the closing fingers.
+        lift: how far to lift, m.
+        jitter: max grasp-point noise per axis, m.
+    """
+
+    palm: Palm
+    offset: tuple[float, float, float]
+    pregrasp: tuple[float, float, float]
+    closed: tuple[float, float, float, float, float, float]
+    preshape: tuple[float, float, float, float, float, float] = (0.0,) * 6
+    follow_yaw: bool = False
+    yaw_period: float = math.pi
+    palm_yaw: float = 0.0
+    squeeze: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    lift: float = 0.12
+    jitter: float = 0.004
+
+
+_WRAP = (0.0, 0.0, 1.0, 1.0, 1.0, 1.0)  # four fingers round an upright object, thumb in the palm plane
+_PINCH = (1.0, 0.7, 0.55, 0.95, 0.95, 0.95)  # thumb under the palm against a half-curled index
+_SIDE_PRE = (0.0, -0.09, 0.0)  # slide in from the robot's right, at grasp height
+_TOP_PRE = (0.0, 0.0, 0.08)  # descend from above
+_SQUEEZE = (0.0, 0.01, 0.0)
+
+# Measured on seeds 0-5 (bench/experts.py for the 50-seed numbers): a plain wrap lets the curling
+# fingers push the object back along the palm and out (1-2/6); pressing the palm 1 cm into the object
+# while the fingers close (``squeeze``) holds it through the lift (4/6 bottle, 4/6 cup).
+GRASP_STYLES: dict[str, GraspStyle] = {
+    "bottle": GraspStyle("side", (-0.01, -0.012, -0.02), _SIDE_PRE, _WRAP, squeeze=_SQUEEZE),
+    "blue_capped_cup": GraspStyle("side", (-0.01, -0.014, -0.005), _SIDE_PRE, _WRAP, squeeze=_SQUEEZE),
+    "surgical_instrument": GraspStyle("top", (-0.015, -0.012, 0.035), _TOP_PRE, _PINCH, follow_yaw=True,
+                                      palm_yaw=math.pi / 2),
+    "syringe": GraspStyle("top", (-0.015, -0.012, 0.035), _TOP_PRE, _PINCH, follow_yaw=True,
+                          palm_yaw=math.pi / 2),
+    "gauze": GraspStyle("top", (-0.015, -0.012, 0.035), _TOP_PRE, _PINCH, follow_yaw=True,
+                        yaw_period=math.pi / 2),
+    "surgical_drape": GraspStyle("top", (-0.015, -0.012, 0.045), _TOP_PRE, _PINCH, follow_yaw=True),
+    "aluminum_box": GraspStyle("side", (-0.01, -0.012, 0.0), _SIDE_PRE, _WRAP, follow_yaw=True,
+                               squeeze=_SQUEEZE),
+}  # fmt: skip
+assert set(GRASP_STYLES) == set(OBJECT_CLASS_NAMES)
+
+# Palm site orientations in the robot frame (wrist frame: fingers +x, palm normal +y, thumb +z).
+_SIDE = mink.SO3.identity()
+_TOP = mink.SO3.from_x_radians(-math.pi / 2.0)  # palm normal -> -z, thumb -> +y
+
+
+@dataclass
+class GraspTiming:
+    """Speeds and durations; each episode scales them by a seeded factor (``variation``)."""
+
+    speed: float = 0.3  # m/s of the commanded palm
+    angular_speed: float = 1.5  # rad/s
+    reach_height: float = 0.08  # the reach waypoint is this far above the pre-grasp point, m
+    dwell: tuple[int, int] = (2, 6)  # steps to wait at a reached goal (min, max)
+    close_steps: tuple[int, int] = (12, 20)
+    settle_steps: tuple[int, int] = (6, 10)
+    max_phase_steps: int = 60
+    settle_error: float = 0.006  # a goal counts as reached when the palm site is this close to it, m
+    variation: float = 0.2  # speeds are scaled by a factor in [1 - v, 1 + v]
+
+
+class GraspExpert(ScriptedExpert):
+    """Scripted grasp-and-lift of ``env.target`` in a :class:`GraspEnv`.
+
+    Args:
+        env: the environment the expert drives (its model is used for IK; its state is privileged).
+        style: overrides the class's :data:`GRASP_STYLES` entry.
+        timing: speeds and durations.
+    """
+
+    phases = ("reach", "pregrasp", "approach", "close", "lift", "hold")
+
+    def __init__(self, env: GraspEnv, style: GraspStyle | None = None, timing: GraspTiming | None = None):
+        self.env = env
+        self.side = env.layout.primary_side
+        self.style = style or GRASP_STYLES[env.target]
+        self.timing = timing or GraspTiming()
+        robot = env.scene.robot
+        self.ik = ArmIK(env.model, robot, ArmIKConfig(max_iterations=15, position_tolerance=0.02))
+        self.hands = HandController(env.model, robot)
+        self.arm = CartesianArmController(self.ik, CartesianArmConfig(dt=env.control_dt))
+        self._arm_joints = env.layout.arm_joints()
+        super().__init__()
+
+    # ------------------------------------------------------------------------------------ episode
+    def _on_reset(self) -> None:
+        t, rng = self.timing, self.rng
+        scale = 1.0 + rng.uniform(-t.variation, t.variation)
+        self.arm = CartesianArmController(
+            self.ik,
+            CartesianArmConfig(max_speed=t.speed * scale, max_angular_speed=t.angular_speed * scale,
+                               dt=self.env.control_dt),
+        )  # fmt: skip
+        self._jitter = rng.uniform(-1.0, 1.0, size=3) * self.style.jitter
+        self._dwell = int(rng.integers(t.dwell[0], t.dwell[1] + 1))
+        self._close_steps = int(rng.integers(t.close_steps[0], t.close_steps[1] + 1))
+        self._settle_steps = int(rng.integers(t.settle_steps[0], t.settle_steps[1] + 1))
+        self._closure = 0.0
+        self._goal_set = False
+        self._last_arm: np.ndarray | None = None
+
+    # ------------------------------------------------------------------------------------ geometry
+    def grasp_pose(self, info: dict[str, Any]) -> tuple[np.ndarray, mink.SO3, mink.SO3]:
+        """(grasp point, palm orientation, grasp frame) in the robot frame, from the object's pose."""
+        d = self.env.data  # the pelvis is a mocap body: its pose lives in data, not in qpos
+        base = mink.SE3.from_rotation_and_translation(mink.SO3(d.body("pelvis").xquat), d.body("pelvis").xpos)
+        pose = np.asarray(info["object_poses"][self.env.target], dtype=float)
+        obj = base.inverse() @ mink.SE3.from_rotation_and_translation(mink.SO3(pose[3:7]), pose[:3])
+        frame_yaw = self.style.palm_yaw
+        if self.style.follow_yaw:
+            rot = obj.rotation().as_matrix()
+            yaw = math.atan2(rot[1, 0], rot[0, 0])
+            period = self.style.yaw_period
+            frame_yaw += (yaw + period / 2.0) % period - period / 2.0  # the turn nearest zero
+        frame = mink.SO3.from_z_radians(frame_yaw)
+        palm = frame @ (_SIDE if self.style.palm == "side" else _TOP)
+        point = obj.translation() + frame.apply(np.asarray(self.style.offset) + self._jitter)
+        return point, palm, frame
+
+    def _target(self, point: np.ndarray, rotation: mink.SO3) -> PalmTarget:
+        return PalmTarget(self.side, tuple(point.tolist()), tuple(rotation.wxyz.tolist()))
+
+    def _set_goal(self, info: dict[str, Any]) -> None:
+        qpos = self.env.data.qpos
+        if self.phase == "close":
+            if any(self.style.squeeze):
+                frame = self.grasp_pose(info)[2]
+                self._shift_goal(
+                    self.ik.base_pose(qpos)
+                    .rotation()
+                    .apply(frame.apply(np.asarray(self.style.squeeze, dtype=float)))
+                )
+        elif self.phase in ("reach", "pregrasp", "approach"):
+            point, palm, frame = self.grasp_pose(info)
+            pre = point + frame.apply(np.asarray(self.style.pregrasp))
+            if self.phase == "reach":
+                goal = pre + np.array([0.0, 0.0, self.timing.reach_height])
+            elif self.phase == "pregrasp":
+                goal = pre
+            else:
+                goal = point
+            self.arm.set_goal(qpos, self._target(goal, palm))
+        elif self.phase == "lift":  # straight up from the held goal (keeps any squeeze)
+            self._shift_goal(np.array([0.0, 0.0, self.style.lift]))
+        self._goal_set = True
+
+    def _shift_goal(self, world_offset: np.ndarray) -> None:
+        """Move the palm goal by ``world_offset`` (m, the IK's world frame), keeping its orientation."""
+        goal = self.arm.goals[self.side]
+        self.arm.goals[self.side] = mink.SE3.from_rotation_and_translation(
+            goal.rotation(), goal.translation() + np.asarray(world_offset, dtype=float)
+        )
+
+    # ------------------------------------------------------------------------------------ control
+    def act(self, obs: dict[str, Any], info: dict[str, Any]) -> np.ndarray:
+        if not self._goal_set and self.phase not in ("hold", "done"):
+            self._set_goal(info)
+        qpos = self.env.data.qpos
+        self.steps_in_phase += 1
+        if self.phase == "close":
+            self._closure = min(1.0, self.steps_in_phase / self._close_steps)
+        result = self.arm.step(qpos) if self.arm.goals else None
+        if result is not None and result.joint_targets:
+            arm = np.array([result.joint_targets[j] for j in self._arm_joints])
+            self._last_arm = arm
+        elif self._last_arm is not None:
+            arm = self._last_arm
+        else:
+            arm = np.asarray(obs["agent_pos"][:7], dtype=float).copy()  # hold where the arm is
+            self._last_arm = arm
+        pre = np.asarray(self.style.preshape)
+        fractions = pre + (np.asarray(self.style.closed) - pre) * self._closure
+        hand = np.array(list(self.hands.fraction_targets(self.side, fractions).values()))
+        self._maybe_advance()
+        return np.concatenate([arm, hand]).astype(np.float32)
+
+    def _palm_error(self) -> float:
+        """Distance (m) of the measured palm site from the goal."""
+        goal = self.arm.goals[self.side].translation()
+        return float(
+            np.linalg.norm(self.arm.palm_in_world(self.env.data.qpos, self.side).translation() - goal)
+        )
+
+    def _maybe_advance(self) -> None:
+        n = self.steps_in_phase
+        if self.phase == "hold":
+            return
+        if self.phase == "close":
+            if n >= self._close_steps + self._settle_steps:
+                self.advance()
+                self._goal_set = False
+            return
+        reached = (
+            self.arm.at_goal(self.side, tolerance=1e-3) and self._palm_error() < self.timing.settle_error
+        )
+        if (reached and n >= self._dwell) or n >= self.timing.max_phase_steps:
+            self.advance()
+            self._goal_set = False
+
+
+def with_style(expert_class: str, **changes: Any) -> GraspStyle:
+    """The class's style with some fields replaced (for experiments and tests)."""
+    return replace(GRASP_STYLES[expert_class], **changes)
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    """One expert episode: success, control steps run, wall time per step (ms), the last phase."""
+
+    seed: int
+    success: bool
+    steps: int
+    ms_per_step: float
+    phase: str
+    max_lift: float  # m
+
+
+def run_episode(env: GraspEnv, expert: GraspExpert, seed: int, max_steps: int = 240) -> EpisodeResult:
+    """Reset ``env`` and ``expert`` with ``seed`` and run until success or ``max_steps``."""
+    obs, info = env.reset(seed=seed)
+    expert.reset(seed)
+    success, steps, max_lift = False, 0, -1.0
+    start = time.perf_counter()
+    while steps < max_steps and not success:
+        obs, _, success, truncated, info = env.step(expert.act(obs, info))
+        steps += 1
+        max_lift = max(max_lift, float(info["check"]["lift"]))
+        if truncated:
+            break
+    ms = 1000.0 * (time.perf_counter() - start) / max(steps, 1)
+    return EpisodeResult(seed, bool(success), steps, ms, expert.phase, max_lift)
