@@ -2,34 +2,21 @@
 
 from __future__ import annotations
 
-from pathlib import Path
+from roboassist_vla.errors import AssetFileError, FieldValueError
 
 
 class ControlError(Exception):
     """Base class of the errors raised by :mod:`roboassist_vla.control`."""
 
 
-class PolicyAssetError(ControlError):
-    """The locomotion policy (ONNX, interface file) is missing or unusable.
+class PolicyAssetError(ControlError, AssetFileError):
+    """The locomotion policy (ONNX, interface file) is missing or unusable (``path``, ``reason``)."""
 
-    Attributes:
-        path: the file at fault.
-        reason: what is wrong with it, in a few words.
-    """
-
-    def __init__(self, path: Path | str, reason: str) -> None:
-        self.path = Path(path)
-        self.reason = reason
-        super().__init__(f"locomotion asset {self.path}: {reason}")
+    kind = "locomotion asset"
 
 
-class ControlConfigError(ControlError):
-    """A controller configuration field has a value the controller cannot use."""
-
-    def __init__(self, field: str, value: object, expected: str) -> None:
-        self.field = field
-        self.value = value
-        super().__init__(f"{field}={value!r}: expected {expected}")
+class ControlConfigError(ControlError, FieldValueError):
+    """A controller configuration field has a value the controller cannot use (``field``, ``value``)."""
 
 
 class RobotFell(ControlError):  # noqa: N818 (mink-style names: the class says what happened)

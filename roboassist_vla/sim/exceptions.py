@@ -2,34 +2,19 @@
 
 from __future__ import annotations
 
-from pathlib import Path
+from roboassist_vla.errors import AssetFileError, FieldValueError
 
 
 class SimError(Exception):
     """Base class of the errors raised by :mod:`roboassist_vla.sim`."""
 
 
-class AssetError(SimError):
-    """A model asset (MJCF, mesh) is missing, corrupt or unusable.
-
-    Attributes:
-        path: the file at fault.
-        reason: what is wrong with it, in a few words.
-    """
-
-    def __init__(self, path: Path | str, reason: str) -> None:
-        self.path = Path(path)
-        self.reason = reason
-        super().__init__(f"asset {self.path}: {reason}")
+class AssetError(SimError, AssetFileError):
+    """A model asset (MJCF, mesh) is missing, corrupt or unusable (``path``, ``reason``)."""
 
 
-class ConfigError(SimError):
-    """A configuration field has a value the simulator cannot use; the message names the field."""
-
-    def __init__(self, field: str, value: object, expected: str) -> None:
-        self.field = field
-        self.value = value
-        super().__init__(f"{field}={value!r}: expected {expected}")
+class ConfigError(SimError, FieldValueError):
+    """A configuration field has a value the simulator cannot use (``field``, ``value``)."""
 
 
 class RenderBackendError(SimError):
