@@ -75,6 +75,17 @@ class PlanningCall:
             _time.perf_counter() - started_s, failure.attempts,
         )  # fmt: skip
 
+    @classmethod
+    def succeeded(
+        cls, time: float, method: str, trigger: str, k_star: int | None, retained: int, regenerated: int,
+        usage: Any, latency_s: float, attempts: int,
+    ) -> PlanningCall:  # fmt: skip
+        """A committed call; ``usage`` carries its input, output and cached input tokens."""
+        return cls(
+            time, method, trigger, k_star, retained, regenerated, usage.input_tokens, usage.output_tokens,
+            latency_s, attempts, usage.cached_input_tokens,
+        )  # fmt: skip
+
 
 HistoryRecord = InstructionRecord | SkillInvocation | SkillOutcome | PlanningCall
 

@@ -140,18 +140,8 @@ def regenerate(
     phi = state.phi.restricted_to(t.task_id for t in prefix).extended(gates)
     latency = _time.perf_counter() - started
     usage = backend.account(request, result)
-    call = PlanningCall(
-        state.time,
-        method,
-        trigger,
-        k,
-        len(retained),
-        len(new_tasks),
-        usage.input_tokens,
-        usage.output_tokens,
-        latency,
-        result.attempts,
-        usage.cached_input_tokens,
+    call = PlanningCall.succeeded(
+        state.time, method, trigger, k, len(retained), len(new_tasks), usage, latency, result.attempts
     )
     blocked = (result.blocked, state.world) if result.blocked else None
     new_state = replace(

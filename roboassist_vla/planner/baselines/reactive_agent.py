@@ -181,18 +181,16 @@ class ReactiveAgent:
             return replace(state, aborted=str(err), history=(*state.history, call)), (call,)
         latency = _time.perf_counter() - started
         usage = self.backend.account(request, result)
-        call = PlanningCall(
+        call = PlanningCall.succeeded(
             state.time,
             self.method,
             trigger,
             k,
             len(retained),
             len(new_tasks),
-            usage.input_tokens,
-            usage.output_tokens,
+            usage,
             latency,
             result.attempts,
-            usage.cached_input_tokens,
         )
         new = replace(
             state,
