@@ -20,7 +20,8 @@ from pathlib import Path
 import numpy as np
 
 import roboassist_vla.envs  # noqa: F401  (GL backend first, then gym ids)
-from roboassist_vla.envs.tasks import GraspEnv, HandoverEnv, WorkflowEnv
+from roboassist_vla.envs.tasks import GraspEnv, HandoverEnv
+from roboassist_vla.envs.workflow import WorkflowEnv
 
 
 def _hold_action(env, obs) -> np.ndarray:

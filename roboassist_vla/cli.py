@@ -15,13 +15,28 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "the main job: build the G1, render every camera, record a Rerun file",
     ),
     "info": ("roboassist_vla.scripts.info", "versions, render backend, model sizes"),
+    "views": ("roboassist_vla.scripts.views", "pictures of a task's scene from every camera (PNG)"),
     "assets": ("roboassist_vla.scripts.fetch_assets", "fetch the G1 model and build decimated meshes"),
+    "train-monitor": (
+        "roboassist_vla.scripts.train_monitor",
+        "record handover frames, train the learned L2 interaction monitor (CNN)",
+    ),
+    "plan-bench": (
+        "roboassist_vla.scripts.plan_bench",
+        "planner benchmark per scenario: RoboAssist vs FullReplan vs Reactive vs FSM (report + plot)",
+    ),
+    "record": ("roboassist_vla.scripts.record", "record scripted demonstrations into a LeRobot dataset"),
+    "build-corpus": (
+        "roboassist_vla.scripts.build_corpus",
+        "record every dataset of a recipe (datasets/*.yaml)",
+    ),
+    "dataset": ("roboassist_vla.scripts.dataset", "inspect datasets: summary, viz (Rerun .rrd)"),
 }
 
 
 def usage() -> str:
     lines = ["usage: roboassist <command> [--flag=value ...]", "", "commands:"]
-    lines += [f"  {name:8s} {help_}" for name, (_, help_) in COMMANDS.items()]
+    lines += [f"  {name:14s} {help_}" for name, (_, help_) in COMMANDS.items()]
     lines += ["", "`roboassist <command> --help` lists a command's flags."]
     return "\n".join(lines)
 
@@ -41,11 +56,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     module = importlib.import_module(COMMANDS[command][0])
     from draccus.utils import DecodingError
 
+    from roboassist_vla.data.exceptions import DataError
     from roboassist_vla.sim.exceptions import SimError
 
     try:
         return int(module.main(rest) or 0)
-    except (SimError, DecodingError) as err:
+    except (SimError, DataError, DecodingError) as err:
         print(f"roboassist {command}: error: {one_line(err)}", file=sys.stderr)
         return 1
 

@@ -4,8 +4,11 @@ Module map (one concept per file):
 
 * :mod:`.locomotion_assets` - fetch the ONNX policy and its interface from the holosoma-inference wheel.
 * :mod:`.locomotion_policy` - observation assembly, 50 Hz inference, joint PD, fall detection.
-* :mod:`.whole_body_controller` - one control tick: legs from the policy, upper body and hands from
-  manipulation targets, the safety regulator hook on the base velocity; the only writer of ``data.ctrl``.
+* :mod:`.whole_body_controller` - one control tick of the walking G1: legs from the policy, upper body
+  and hands from manipulation targets, the safety regulator hook on the base velocity.
+* :mod:`.fixed_base_controller` - the same command and tick report for scenes that hold the pelvis
+  (per-skill tasks): joint PD (:mod:`.joint_pd`) on all 29 body joints. These two (with
+  :mod:`.hand_servos` for the hands) are the only writers of ``data.ctrl``.
 * :mod:`.arm_ik` - palm-site IK (mink) with residual check.
 * :mod:`.cartesian_arm` - rate-limited world-fixed palm goals, IK every tick (teleop / scripted experts).
 * :mod:`.hand_control` - Inspire hand presets and grasp detection.
@@ -23,7 +26,10 @@ from roboassist_vla.control.exceptions import (
     RobotFell,
     UnreachableTarget,
 )
+from roboassist_vla.control.fixed_base_controller import FixedBaseController
 from roboassist_vla.control.hand_control import OPEN, PINCH, POWER_GRASP, HandController, HandPreset
+from roboassist_vla.control.hand_servos import HandServos
+from roboassist_vla.control.joint_pd import JointPD, PDGains
 from roboassist_vla.control.locomotion_policy import (
     STAND_STILL,
     LocomotionConfig,
@@ -53,15 +59,19 @@ __all__ = [
     "CartesianArmController",
     "ControlConfigError",
     "ControlError",
+    "FixedBaseController",
     "Footprint",
     "HandController",
     "HandPreset",
+    "HandServos",
     "IKResult",
+    "JointPD",
     "LocomotionConfig",
     "LocomotionPolicy",
     "NavigationConfig",
     "NavigationFailed",
     "NavigationResult",
+    "PDGains",
     "PalmTarget",
     "PathFollower",
     "PathPlannerConfig",

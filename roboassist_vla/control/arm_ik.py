@@ -131,14 +131,26 @@ class ArmIK:
         robot: G1Model,
         cfg: ArmIKConfig | None = None,
         rest_pose: Mapping[str, float] | None = None,
+        mocap_source: mujoco.MjData | None = None,
     ) -> None:
         """``rest_pose``: joint -> angle the posture task pulls toward (e.g. the locomotion policy's
-        default arm pose); joints not named are pulled toward their angle in the seed (least motion)."""
+        default arm pose); joints not named are pulled toward their angle in the seed (least motion).
+
+        ``mocap_source``: the simulation's ``MjData``, required when the pelvis is a mocap body (the
+        per-skill task scenes): ``qpos`` does not hold a mocap body's pose, so before every solve the
+        IK's own model copy takes the mocap poses from it (otherwise :meth:`base_pose` and the table
+        distances of the collision limit would be those of the model's default pelvis placement).
+        """
         self.cfg = cfg or ArmIKConfig()
         self.rest_pose = dict(rest_pose or {})
         self.model = model
         self.robot = robot
         self.configuration = mink.Configuration(model)
+        if model.body_mocapid[model.body(BASE_BODY).id] >= 0 and mocap_source is None:
+            raise ControlConfigError(
+                "mocap_source", None, "the simulation's MjData: the pelvis is a mocap body"
+            )
+        self.mocap_source = mocap_source
         self.sites = {"left": robot.left_hand.palm_site, "right": robot.right_hand.palm_site}
         self._joint_id = {j: model.joint(j).id for j in (*WAIST_JOINTS, *LEFT_ARM_JOINTS, *RIGHT_ARM_JOINTS)}
         self.tasks = {
@@ -170,9 +182,16 @@ class ArmIK:
         return (*WAIST_JOINTS, *arms) if self.cfg.use_waist else arms
 
     # --- frames ------------------------------------------------------------------------------
+    def _update(self, qpos: np.ndarray) -> None:
+        """The IK's configuration at ``qpos`` (and the simulation's mocap poses, see ``mocap_source``)."""
+        if self.mocap_source is not None:
+            self.configuration.data.mocap_pos[:] = self.mocap_source.mocap_pos
+            self.configuration.data.mocap_quat[:] = self.mocap_source.mocap_quat
+        self.configuration.update(qpos)
+
     def base_pose(self, qpos: np.ndarray) -> mink.SE3:
         """World pose of the robot frame (pelvis) at ``qpos``."""
-        self.configuration.update(qpos)
+        self._update(qpos)
         return self.configuration.get_transform_frame_to_world(BASE_BODY, "body")
 
     def palm_pose(self, qpos: np.ndarray, side: Side) -> mink.SE3:
@@ -211,7 +230,7 @@ class ArmIK:
             raise ControlConfigError("targets", sides, "one or two targets, at most one per side")
         active = self.active_joints(sides)
         q = self._seed(qpos)
-        self.configuration.update(q)
+        self._update(q)
         base = self.configuration.get_transform_frame_to_world(BASE_BODY, "body")
 
         tasks: list[mink.Task] = []

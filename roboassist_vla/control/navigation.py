@@ -18,7 +18,7 @@ around tables) come from the caller; the follower does not plan.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import mujoco
@@ -163,8 +163,10 @@ def go_to(
     timeout: float = 20.0,
     upper_body: WholeBodyCommand | None = None,
     strict: bool = False,
+    on_tick: Callable[[], None] | None = None,
 ) -> NavigationResult:
-    """Walk the robot of ``controller`` to ``goal``, holding the arm/hand targets of ``upper_body``.
+    """Walk the robot of ``controller`` to ``goal``, holding the arm/hand targets of ``upper_body``;
+    ``on_tick`` runs after every 50 Hz tick (e.g. the surgeon's animation, cameras, logging).
 
     Raises:
         NavigationFailed: with ``strict``, when ``timeout`` (s of simulated time) passes first.
@@ -180,6 +182,8 @@ def go_to(
         command = WholeBodyCommand(follower.command(state), hold.joint_targets, hold.hand_targets)
         controller.step(data, command)
         ticks += 1
+        if on_tick is not None:
+            on_tick()
     distance, heading_error = follower.errors(controller.base_state(data))
     result = NavigationResult(follower.arrived, distance, heading_error, data.time - start, ticks, path)
     if strict and not result.arrived:

@@ -28,6 +28,7 @@ import mujoco
 import numpy as np
 
 from roboassist_vla.control.exceptions import ControlConfigError
+from roboassist_vla.control.hand_servos import HandServos
 from roboassist_vla.control.locomotion_policy import (
     STAND_STILL,
     LocomotionConfig,
@@ -137,13 +138,7 @@ class WholeBodyController:
         self.policy = LocomotionPolicy(model, self.cfg.locomotion)
         self._joint_slot = {name: i for i, name in enumerate(G1_BODY_JOINTS)}
         self._upper = frozenset(UPPER_BODY_JOINTS)
-        self._hand_actuator = {
-            name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
-            for name in robot.hand_actuators
-        }
-        self._hand_slot = {name: i for i, name in enumerate(self._hand_actuator)}
-        self.hand_ctrl = np.zeros(len(robot.hand_actuators))
-        self._hand_ids = np.array(list(self._hand_actuator.values()), dtype=int)
+        self.hands = HandServos(model, robot.hand_actuators)
         self._kinematic_base = np.zeros(4)  # x, y, z, yaw of the pelvis in kinematic-base mode
 
     def reset(self, data: mujoco.MjData, seed: int | None = None, joint_noise: float = 0.02) -> None:
@@ -156,8 +151,7 @@ class WholeBodyController:
         if seed is not None:
             rng = np.random.default_rng(seed)
             data.qpos[self.policy.qpos_idx] += rng.uniform(-joint_noise, joint_noise, len(G1_BODY_JOINTS))
-        self.hand_ctrl[:] = 0.0
-        data.ctrl[self._hand_ids] = self.hand_ctrl
+        self.hands.open(data)
         mujoco.mj_forward(self.model, data)
         state = self.base_state(data)
         self._kinematic_base[:] = (state.x, state.y, data.qpos[self.policy.base_qpos + 2], state.yaw)
@@ -197,11 +191,7 @@ class WholeBodyController:
         else:
             q_target = policy.act(data, v_cmd, slots if self.cfg.mask_overridden_joints else None).copy()
         q_target[slots] = np.fromiter(command.joint_targets.values(), dtype=float, count=len(slots))
-        for name, target in command.hand_targets.items():
-            if name not in self._hand_slot:
-                raise ControlConfigError("hand_targets", name, "a hand actuator of the robot")
-            self.hand_ctrl[self._hand_slot[name]] = target
-        data.ctrl[self._hand_ids] = self.hand_ctrl
+        self.hands.apply(data, command.hand_targets)
 
         gain = np.ones(len(G1_BODY_JOINTS))
         gain[slots] = self.cfg.upper_body_kp_scale

@@ -56,9 +56,6 @@ class DatasetRecorder:
     ) -> None:
         from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
-        import datasets
-
-        datasets.disable_progress_bars()
         self.repo_id = repo_id
         self.root = Path(root)
         self._open_existing = LeRobotDataset.resume
@@ -106,7 +103,12 @@ class DatasetRecorder:
         """Write the buffered episode; it is durable on disk when this returns. Returns its index."""
         if self._frames_in_episode == 0:
             raise ValueError("save_episode: no frames were added to this episode")
+        import datasets
+
         dataset = self._writer()
+        # LeRobot's SuppressProgressBars turns datasets' bars back on when it exits; they would
+        # interleave with the caller's progress bar.
+        datasets.disable_progress_bars()
         dataset.save_episode()
         dataset.finalize()
         self._dataset = None

@@ -1,7 +1,10 @@
 """The common gymnasium environment of the operating room; each task subclasses it.
 
 One :class:`RoboAssistEnv` owns one compiled scene (built once, in the constructor), a MuJoCo
-``MjData``, the joint PD of the G1's body motors, the surgeon and (lazily) an offscreen renderer.
+``MjData``, the body controller that turns commands into ``data.ctrl`` (the control layer's
+:class:`~roboassist_vla.control.FixedBaseController` for these fixed-base scenes; the workflow env's
+walking base uses the :class:`~roboassist_vla.control.WholeBodyController`), the surgeon and
+(lazily) an offscreen renderer.
 ``reset(seed)`` re-randomizes the compiled model in place from the seed (no recompilation, see
 :mod:`roboassist_vla.sim.scene.randomization`), so the same seed gives the same episode bit for bit.
 
@@ -10,7 +13,7 @@ rate), made of ``round(1 / (fps * timestep))`` physics steps. The surgeon's pose
 per control period.
 
 Action (units and order: :mod:`roboassist_vla.envs.layout`): arm joint position targets (rad),
-tracked by a numpy PD on the stock torque motors (:mod:`roboassist_vla.envs.joint_pd`), and hand
+tracked by a numpy PD on the stock torque motors (:mod:`roboassist_vla.control.joint_pd`), and hand
 actuator position targets (rad) for the Inspire hands' own servos. Joints outside the action (legs,
 waist, the other arm) hold the ready pose. Out-of-range actions are clipped to the action space.
 
@@ -36,7 +39,7 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from roboassist_vla.envs.joint_pd import JointPD
+from roboassist_vla.control import FixedBaseController, JointPD, WholeBodyCommand, WholeBodyController
 from roboassist_vla.envs.layout import (
     ActionLayout,
     ArmSelection,
@@ -46,6 +49,7 @@ from roboassist_vla.envs.layout import (
 from roboassist_vla.sim.cameras import GLOBAL_CAMERA, HEAD_CAMERA
 from roboassist_vla.sim.exceptions import ConfigError
 from roboassist_vla.sim.rendering import CameraRenderer, RenderConfig
+from roboassist_vla.sim.robot import G1_BODY_JOINTS
 from roboassist_vla.sim.scene.operating_room import (
     OperatingRoomConfig,
     Station,
@@ -125,10 +129,11 @@ class RoboAssistEnv(gym.Env):
         self.data = mujoco.MjData(self.model)
         self.n_substeps = max(1, round(1.0 / (fps * self.model.opt.timestep)))
         self.control_dt = self.n_substeps * self.model.opt.timestep
-        self.pd = JointPD(self.model)
+        self.controller = self._make_controller()
         self.surgeon = Surgeon(self.model, self.scene.surgeon, self.scene.config.surgeon,
                                self.scene.tables[OPERATING_TABLE].config)  # fmt: skip
         self._script: SurgeonScript = working_script()
+        self._command = WholeBodyCommand()
         self._index_robot()
         self._renderer: CameraRenderer | None = None
         self._vis_renderer: CameraRenderer | None = None
@@ -145,23 +150,38 @@ class RoboAssistEnv(gym.Env):
             )
         self.observation_space = spaces.Dict(obs)
 
+    @property
+    def pd(self) -> JointPD:
+        """The fixed-base controller's joint PD (its targets), for tasks that pose the robot at reset."""
+        assert isinstance(self.controller, FixedBaseController), "a walking base has no fixed-base PD"
+        return self.controller.pd
+
     # ----------------------------------------------------------------------------------------- setup
     def _index_robot(self) -> None:
         m, layout, robot = self.model, self.layout, self.scene.robot
         for side, hand in (("left", robot.left_hand), ("right", robot.right_hand)):
             if hand.actuators != hand_actuator_names(side):  # the layout's names must be the builder's
                 raise ConfigError("robot.hand", self.scene.config.robot.hand, "'inspire' (6-actuator hands)")
-        self._arm_pd_index = np.array([self.pd.joint_index[j] for j in layout.arm_joints()])
         self._hand_act = np.array([m.actuator(a).id for a in layout.hand_actuators()])
+        self._hand_names = tuple(layout.hand_actuators())
         state_joints = [j for j in layout.state_names() if not j.startswith("base_")]
         self._state_qpos = np.array([m.jnt_qposadr[m.joint(j).id] for j in state_joints])
         self._robot_bodies = np.array([m.body(b).id for b in self.scene.robot_bodies])
         self._robot_geoms = np.array([m.geom(g).id for g in self.scene.robot_geoms])
+        self._object_ids = {
+            name: (m.body(obj.body).id, np.array([m.geom(g).id for g in obj.geoms]))
+            for name, obj in self.scene.objects.items()
+        }  # name lookups cost ~µs each: the success predicates run every step
+        surgeon = self.scene.surgeon
+        self.surgeon_geoms = np.array([m.geom(g).id for g in surgeon.geoms])
+        self.surgeon_hand_geoms = {
+            s: np.array([m.geom(g).id for g in gs]) for s, gs in surgeon.hand_geoms.items()
+        }
         self._hand_geoms = {
             side: np.array([m.geom(g).id for g in hand.geoms])
             for side, hand in (("left", robot.left_hand), ("right", robot.right_hand))
         }
-        self._ready = {j: READY_POSE.get(j, 0.0) for j in self.pd.joint_index}
+        self._ready = {j: READY_POSE.get(j, 0.0) for j in G1_BODY_JOINTS}
 
     def _make_action_space(self) -> spaces.Box:
         """Bounds: the arm joints' ranges (rad), the hand servos' control ranges (rad) and, with a base
@@ -188,6 +208,16 @@ class RoboAssistEnv(gym.Env):
         del rng
         return working_script(base=sample.surgeon_working)
 
+    def _make_controller(self) -> FixedBaseController | WholeBodyController:
+        """The body controller, the one writer of ``data.ctrl`` (fixed base for the per-skill tasks)."""
+        return FixedBaseController(self.model, self.scene.robot, self.n_substeps)
+
+    def _place_robot(self, station: Station) -> None:
+        """Put the robot at ``station`` in its start pose, at rest (``data`` was just reset)."""
+        set_base_pose(self.model, self.data, station)
+        assert isinstance(self.controller, FixedBaseController)
+        self.controller.hold(self.data, self._ready)
+
     def _after_reset(self, sample: EpisodeSample) -> None:
         """Task-specific initial state (e.g. an object in the hand), after the scene is in place."""
 
@@ -211,13 +241,10 @@ class RoboAssistEnv(gym.Env):
         height = self.scene.config.surgeon.height_offset + sample.surgeon_height
         self.surgeon.set_placement(sample.tables[OPERATING_TABLE], height)
         self._script = self._surgeon_script(sample, rng)
-        self.surgeon.apply(d, self._script.pose_at(0.0))
         self.station = self._station(sample)
-        set_base_pose(m, d, self.station)
-        for joint, angle in self._ready.items():
-            d.qpos[m.jnt_qposadr[m.joint(joint).id]] = angle
-        self.pd.targets = np.array([self._ready[j] for j in self.pd.joint_index])
-        d.ctrl[self._hand_act] = 0.0
+        self._place_robot(self.station)
+        self._command = WholeBodyCommand()  # hold the start pose until the first action
+        self.surgeon.apply(d, self._script.pose_at(0.0))
         mujoco.mj_forward(m, d)
         self.omega = self.surgeon.protected_region()
         self.zone = self.surgeon.handover_zone()
@@ -238,18 +265,24 @@ class RoboAssistEnv(gym.Env):
         return self._observation(), float(success), success, False, info
 
     def _apply_action(self, action: np.ndarray) -> None:
+        self._command = self.command(action)
+
+    def command(self, action: np.ndarray) -> WholeBodyCommand:
+        """The body controller's command for an action of this env's layout (no base velocity)."""
         arm_targets, hand_targets = [], []
         for i in range(len(self.layout.sides)):
             chunk = action[13 * i : 13 * (i + 1)]
             arm_targets.append(chunk[:7])
             hand_targets.append(chunk[7:])
-        self.pd.targets[self._arm_pd_index] = np.concatenate(arm_targets)
-        self.data.ctrl[self._hand_act] = np.concatenate(hand_targets)
+        arms, hands = np.concatenate(arm_targets), np.concatenate(hand_targets)
+        return WholeBodyCommand(
+            joint_targets=dict(zip(self.layout.arm_joints(), arms.tolist(), strict=True)),
+            hand_targets=dict(zip(self._hand_names, hands.tolist(), strict=True)),
+        )
 
     def _simulate(self, n_steps: int) -> None:
-        for _ in range(n_steps):
-            self.pd.apply(self.data)
-            mujoco.mj_step(self.model, self.data)
+        """``n_steps`` physics steps under the last command (the body controller writes ``data.ctrl``)."""
+        self.controller.step(self.data, self._command, n_steps)
         self.time += n_steps * self.model.opt.timestep
 
     # ------------------------------------------------------------------------------ observations
@@ -309,8 +342,7 @@ class RoboAssistEnv(gym.Env):
 
     def object_ids(self, name: str) -> tuple[int, np.ndarray]:
         """(body id, geom ids) of the object of class ``name``."""
-        obj = self.scene.objects[name]
-        return self.model.body(obj.body).id, np.array([self.model.geom(g).id for g in obj.geoms])
+        return self._object_ids[name]
 
     def hand_driven_qpos(self, side: str) -> np.ndarray:
         m = self.model

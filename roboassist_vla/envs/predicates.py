@@ -7,6 +7,7 @@ small record of the quantities it looked at, for ``info`` and for debugging, wit
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -78,6 +79,11 @@ def place_check(
     return PlaceCheck(in_area, on_table, at_rest, released, in_area and on_table and at_rest and released)
 
 
+# Control steps (30 fps) the delivered state must last: the surgeon holds the object, rather than it
+# brushing the hand while it falls (seen with a bottle tipping off the palm).
+HANDOVER_HOLD_STEPS = 10
+
+
 @dataclass(frozen=True)
 class HandoverCheck:
     in_zone: bool
@@ -85,6 +91,7 @@ class HandoverCheck:
     released: bool
     other_contacts: int  # contacts with anything that is neither the surgeon nor the robot's hand
     omega_violation: bool
+    held_steps: int  # consecutive control steps the object has been delivered, this one included
     success: bool
 
 
@@ -102,14 +109,50 @@ def handover_check(
     surgeon_geoms: np.ndarray,
     zone: HandoverZone,
     violated: bool,
+    held_before: int = 0,
 ) -> HandoverCheck:
     """The object lies in the surgeon's hand inside the handover zone (it may also lean on the
-    surgeon's forearm, nothing else), the robot's hand has let go, and the robot never entered Ω_op
-    beyond the corridor (``violated`` is that history)."""
+    surgeon's forearm, nothing else), the robot's hand has let go, the robot never entered Ω_op
+    beyond the corridor (``violated`` is that history), and all this has held for
+    :data:`HANDOVER_HOLD_STEPS` control steps (``held_before``: the count up to the previous step)."""
     in_zone = bool(zone.contains(data.xpos[object_body]))
     partners = contact_partners(data, object_geoms)
     on_surgeon = bool(np.isin(partners, surgeon_hand_geoms).any())
     released = not bool(np.isin(partners, robot_hand_geoms).any())
     others = int((~np.isin(partners, np.concatenate([surgeon_geoms, robot_hand_geoms]))).sum())
-    ok = in_zone and on_surgeon and released and others == 0 and not violated
-    return HandoverCheck(in_zone, on_surgeon, released, others, violated, ok)
+    delivered = in_zone and on_surgeon and released and others == 0 and not violated
+    held = held_before + 1 if delivered else 0
+    return HandoverCheck(in_zone, on_surgeon, released, others, violated, held, held >= HANDOVER_HOLD_STEPS)
+
+
+@dataclass(frozen=True)
+class Delivery:
+    """An object that reached the surgeon: ``mode`` ``"handover"`` (into the hand, per
+    :func:`handover_check`) or ``"place"`` (at rest on the handover table, released), at ``time`` s."""
+
+    object: str
+    mode: str
+    time: float
+
+
+@dataclass(frozen=True)
+class WorkflowCheck:
+    delivered: tuple[str, ...]  # required objects delivered in their required mode, in delivery order
+    in_order: bool  # every required delivery so far came in the required order
+    unplanned: tuple[str, ...]  # deliveries the procedure did not ask for (or in the wrong mode)
+    complete: bool  # every required delivery happened
+    success: bool
+
+
+def workflow_check(needs: Sequence[tuple[str, str]], deliveries: Sequence[Delivery]) -> WorkflowCheck:
+    """The paper's trial success: every assistance need of the procedure delivered (object, mode), in
+    the required order, and no unplanned assistance. ``needs`` is the required order; the task
+    budget is the episode's time limit, enforced by the environment's truncation, not here."""
+    required = list(needs)
+    planned = [d for d in deliveries if (d.object, d.mode) in required]
+    unplanned = tuple(d.object for d in deliveries if (d.object, d.mode) not in required)
+    order = [(d.object, d.mode) for d in planned]
+    in_order = order == required[: len(order)]
+    complete = len(order) == len(required)
+    success = complete and in_order and not unplanned
+    return WorkflowCheck(tuple(d.object for d in planned), in_order, unplanned, complete, success)

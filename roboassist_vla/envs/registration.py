@@ -28,7 +28,7 @@ def task_ids() -> dict[str, tuple[str, dict, int]]:
     }
     tasks["place"] = ("roboassist_vla.envs.tasks:PlaceEnv", {}, EPISODE_STEPS["place"])
     tasks["handover"] = ("roboassist_vla.envs.tasks:HandoverEnv", {}, EPISODE_STEPS["handover"])
-    tasks["workflow"] = ("roboassist_vla.envs.tasks:WorkflowEnv", {}, EPISODE_STEPS["workflow"])
+    tasks["workflow"] = ("roboassist_vla.envs.workflow:WorkflowEnv", {}, EPISODE_STEPS["workflow"])
     return tasks
 
 

@@ -7,30 +7,27 @@ Every task starts the robot at a fixed-base station (pelvis held, see
 - ``GraspEnv`` (``grasp_<class>``): the robot stands at the sterile table; the target object lies
   within the right hand's reach (seeded ±4 cm and yaw), the other classes as distractors elsewhere on
   the table. Success: the object is >= 5 cm above its resting height and touches the hand only.
-- ``PlaceEnv`` (``place``): the robot stands at the handover table holding the object (a physical
-  grasp, :mod:`roboassist_vla.envs.in_hand`). Success: the object rests inside the target area on
+- ``PlaceEnv`` (``place``): the robot stands at the handover table holding the object, in the closed
+  grasp the grasp skill ends in or, for the flat classes, on the open palm (established by physics,
+  :mod:`roboassist_vla.envs.in_hand`). Success: the object rests inside the target area on
   the handover table and no hand touches it.
 - ``HandoverEnv`` (``handover``): the robot stands outside Ω_op facing the surgeon, holding the
   object; the surgeon turns and holds the right hand out palm-up in the handover zone. Success: the
   object lies on the surgeon's hand inside the zone, the robot's hand has let go, and no robot body
   has entered Ω_op outside the handover corridor during the episode.
-- ``WorkflowEnv`` (``workflow``): the whole scene with the surgeon running a procedure of
-  ``procedures.yaml``; the robot starts at the sterile table and its base moves kinematically by a
-  velocity command (a placeholder until the locomotion controller lands). No success predicate yet:
-  the runtime decides when a procedure is done.
+
+The whole-workflow environment is :mod:`roboassist_vla.envs.workflow`.
 """
 
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from roboassist_vla.envs.base import RoboAssistEnv
-from roboassist_vla.envs.in_hand import check_in_hand_class, put_on_palm
+from roboassist_vla.envs.in_hand import HeldStart, InHandStart, check_in_hand_class
 from roboassist_vla.envs.predicates import (
     GraspCheck,
     HandoverCheck,
@@ -40,22 +37,19 @@ from roboassist_vla.envs.predicates import (
     omega_violation,
     place_check,
 )
-from roboassist_vla.sim.exceptions import ConfigError
 from roboassist_vla.sim.scene import objects as scene_objects
 from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
 from roboassist_vla.sim.scene.operating_room import (
     RIGHT_HAND_REACH,
     Station,
-    set_base_pose,
     station_reaching,
     table_station,
 )
 from roboassist_vla.sim.scene.randomization import EpisodeSample, SpawnRegion
 from roboassist_vla.sim.scene.regions import OrientedBox
-from roboassist_vla.sim.scene.surgeon import SurgeonScript, handover_script, workflow_script, working_script
+from roboassist_vla.sim.scene.surgeon import SurgeonScript, handover_script
 from roboassist_vla.sim.scene.tables import HANDOVER_TABLE, STERILE_TABLE, TableConfig
 
-PROCEDURES_YAML = Path(__file__).resolve().parents[1] / "planner" / "workflows" / "procedures.yaml"
 # The handover table's target area, in the table's frame: centre (m) and half extents (m).
 PLACE_TARGET_CENTER = (0.0, -0.1)
 PLACE_TARGET_HALF = (0.12, 0.1)
@@ -121,13 +115,16 @@ class _HeldObjectEnv(RoboAssistEnv):
         check_in_hand_class(object_class, "env.object_class")
         self.held = object_class
         super().__init__(**kwargs)
+        self._in_hand = InHandStart(self, object_class, self.layout.primary_side)
+        self.held_start: HeldStart | None = None
 
     def _sample(self, rng: np.random.Generator) -> EpisodeSample:
         others = tuple(n for n in self.scene.config.objects if n != self.held)
         return self.scene.sample(rng, on_table=others)
 
     def _after_reset(self, sample: EpisodeSample) -> None:
-        put_on_palm(self, self.held, self.layout.primary_side)
+        # Drawn after the scene sample from the same seeded stream: same seed => same start.
+        self.held_start = self._in_hand.apply(self.np_random)
 
 
 def place_target(table: TableConfig) -> OrientedBox:
@@ -173,6 +170,7 @@ class HandoverEnv(_HeldObjectEnv):
         super().__init__(object_class, **kwargs)
         self.task_description = f"Hand the {object_class.replace('_', ' ')} to the surgeon."
         self._violated = False
+        self._held_steps = 0
 
     def _surgeon_script(self, sample: EpisodeSample, rng: np.random.Generator) -> SurgeonScript:
         return handover_script(
@@ -188,69 +186,23 @@ class HandoverEnv(_HeldObjectEnv):
     def _after_reset(self, sample: EpisodeSample) -> None:
         super()._after_reset(sample)
         self._violated = False
+        self._held_steps = 0
 
     def _after_step(self) -> None:
         self._violated |= omega_violation(self.omega, self.zone, self.data.xpos[self._robot_bodies])
+        self._held_steps = self._delivery(self._held_steps).held_steps
 
     def _check(self) -> HandoverCheck:
+        # The count was advanced by this step's _after_step; re-evaluate the state with the count
+        # up to the previous step, which gives the same record.
+        return self._delivery(max(self._held_steps - 1, 0))
+
+    def _delivery(self, held_before: int) -> HandoverCheck:
         body, geoms = self.object_ids(self.held)
-        surgeon_hand = np.array([self.model.geom(g).id for g in self.scene.surgeon.hand_geoms["right"]])
-        surgeon = np.array([self.model.geom(g).id for g in self.scene.surgeon.geoms])
         return handover_check(
-            self.data, body, geoms, self.hand_geoms(), surgeon_hand, surgeon, self.zone, self._violated
-        )
-
-
-def load_procedures(path: Path = PROCEDURES_YAML) -> dict[str, dict]:
-    """Procedures of the workflow YAML by id; empty when the file is absent."""
-    if not path.exists():
-        return {}
-    with path.open() as f:
-        doc = yaml.safe_load(f)
-    return {p["id"]: p for p in doc.get("procedures", [])}
-
-
-class WorkflowEnv(RoboAssistEnv):
-    """The deployment world: whole scene, surgeon running ``procedure``, kinematic base.
-
-    The last three action entries are the base velocity command (vx, vy m/s in the base frame, wz
-    rad/s), integrated kinematically each control step; ``observation.state`` ends with the base
-    pose (x, y, yaw).
-    """
-
-    task = "workflow"
-    base_command = True
-
-    def __init__(self, procedure: str | None = None, **kwargs: Any) -> None:
-        self.procedures = load_procedures()
-        if procedure is not None and procedure not in self.procedures:
-            raise ConfigError("env.procedure", procedure, f"one of {list(self.procedures)}")
-        self.procedure = procedure or next(iter(self.procedures), None)
-        super().__init__(**kwargs)
-        self.task_description = f"Assist the surgeon through the {self.procedure or 'procedure'}."
-
-    def _surgeon_script(self, sample: EpisodeSample, rng: np.random.Generator) -> SurgeonScript:
-        if self.procedure is None:
-            return working_script(base=sample.surgeon_working)
-        return workflow_script(
-            self.procedures[self.procedure], rng, self.scene.config.surgeon.handover_turn,
-            base=sample.surgeon_working,
+            self.data, body, geoms, self.hand_geoms(), self.surgeon_hand_geoms["right"], self.surgeon_geoms,
+            self.zone, self._violated, held_before,
         )  # fmt: skip
-
-    def _station(self, sample: EpisodeSample) -> Station:
-        return table_station(self.scene.tables[STERILE_TABLE].config, self.scene.config.station_distance)
-
-    def _apply_action(self, action: np.ndarray) -> None:
-        super()._apply_action(action[:-3])
-        vx, vy, wz = action[-3:]
-        x, y, yaw = self.base_pose()
-        c, s = math.cos(yaw), math.sin(yaw)
-        dt = self.control_dt
-        self.station = Station(x + dt * (c * vx - s * vy), y + dt * (s * vx + c * vy), yaw + dt * wz)
-        set_base_pose(self.model, self.data, self.station)
-
-    def _state(self) -> np.ndarray:
-        return np.concatenate([super()._state(), self.base_pose()]).astype(np.float32)
 
 
 GRASP_TASKS: tuple[str, ...] = tuple(f"grasp_{name}" for name in OBJECT_CLASS_NAMES)

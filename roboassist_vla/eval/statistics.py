@@ -122,11 +122,13 @@ def paired_ratio(
         return Ratio(math.nan, math.nan, math.nan, n, confidence)
     value = sum(num) / total
     rng = random.Random(seed)
+    population = range(n)
+    num_at, den_at = list(num).__getitem__, list(den).__getitem__
     draws = []
     for _ in range(resamples):
-        idx = [rng.randrange(n) for _ in range(n)]
-        d = sum(den[i] for i in idx)
+        idx = rng.choices(population, k=n)
+        d = sum(map(den_at, idx))
         if d:
-            draws.append(sum(num[i] for i in idx) / d)
+            draws.append(sum(map(num_at, idx)) / d)
     alpha = (1 - confidence) / 2
     return Ratio(value, percentile(draws, 100 * alpha), percentile(draws, 100 * (1 - alpha)), n, confidence)

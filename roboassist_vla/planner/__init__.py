@@ -18,9 +18,13 @@ Module map (one concept per file):
     agent_state           C_t's changing part (frozen); AgentConfig
     agent_step            Algorithm 1 as ``RoboAssistAgent.step(state, observations)``
     observations          what the runtime hands in, commands it gets back
-    backends/             deterministic (default), OpenAI-compatible LLM, token accounting
+    backends/             deterministic (default), OpenAI-compatible LLM, token accounting,
+                          prompt (context serialization), error_model (simulated LLM errors),
+                          config (``--backend.type=deterministic|llm``)
     baselines/            scripted FSM, reactive agent, FullReplan
     symbolic_episode      fast no-physics episodes and the paper's planning metrics
+    scenarios             the paper's experiment families as named episode configs
+    latency_model         the explicit planning-time model (or measured wall time)
 
 No MuJoCo or torch imports anywhere in this package.
 """

@@ -28,11 +28,24 @@ class ReplanPolicy(StrEnum):
 
 @dataclass(frozen=True)
 class AgentConfig:
-    """Task-level agent options (draccus-compatible; ``--planner.lookahead_stages=2`` …)."""
+    """Task-level agent options (draccus-compatible; ``--planner.anticipation_stages=2`` …).
+
+    ``anticipation_stages`` is the anticipation horizon: how many stages beyond the observed one
+    the agent anticipates needs for from workflow knowledge (plus one while the current stage is
+    predicted complete, see :func:`~roboassist_vla.planner.anticipation.horizon`). ``None`` — the
+    default — anticipates every remaining stage, so R holds the whole remaining procedure. That
+    follows the paper, which bounds prediction nowhere: the agent "estimates procedural progress and
+    predicts subsequent actions from observations, workflow knowledge, and interaction history" and
+    "generates R_t from confirmed requirements and anticipated assistance needs" (section
+    "Interactive planning and online process alignment"); a task change "may invalidate the
+    remaining plan", and each request-order trial "changes the required delivery order", i.e. it
+    re-orders deliveries already queued. Every planning method (RoboAssist, FullReplan, Reactive)
+    reads the same value; the Scripted FSM follows its fixed script.
+    """
 
     replanning: ReplanPolicy = ReplanPolicy.RESIDUAL
-    #: Stages beyond the observed one whose needs are anticipated.
-    lookahead_stages: int = 1
+    #: Stages beyond the observed one whose needs are anticipated (``None`` ⇒ the whole procedure).
+    anticipation_stages: int | None = None
     #: Failed skill executions tolerated per requirement before the agent gives up.
     max_failures_per_requirement: int = 2
     #: History records included in a planning prompt.
@@ -40,8 +53,8 @@ class AgentConfig:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "replanning", ReplanPolicy(self.replanning))
-        if self.lookahead_stages < 0:
-            raise ValueError(f"lookahead_stages={self.lookahead_stages} must be ≥ 0")
+        if self.anticipation_stages is not None and self.anticipation_stages < 0:
+            raise ValueError(f"anticipation_stages={self.anticipation_stages} must be ≥ 0 or None")
         if self.max_failures_per_requirement < 0:
             raise ValueError(f"max_failures_per_requirement={self.max_failures_per_requirement} must be ≥ 0")
 

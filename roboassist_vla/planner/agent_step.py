@@ -157,7 +157,7 @@ class RoboAssistAgent:
                 )
             memory = memory.apply(update)
             history.append(InstructionRecord(obs.time, update))
-        last = horizon(self.procedure, memory, obs.time, self.config.lookahead_stages)
+        last = horizon(self.procedure, memory, obs.time, self.config.anticipation_stages)
         memory, track = anticipate(self.procedure, memory, track, last)
         return replace(state, track=track, memory=memory, history=tuple(history)), bool(obs.updates)
 

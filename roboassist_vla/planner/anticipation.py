@@ -4,8 +4,10 @@ The observed stage is the number of leading stages whose completion node is conf
 (τ = 1). The agent predicts that the current stage completes once it has lasted its expected
 duration (workflow knowledge); a prediction extends the planning horizon by one stage, so
 preparatory tasks can start early, but it adds no evidence. Requirements are anticipated for all
-needs of stages ≤ observed + lookahead (+1 when the current stage is predicted complete), and
-the nodes gating them enter U as predictions (c = inference).
+needs of stages ≤ observed + ``anticipation_stages`` (+1 when the current stage is predicted
+complete; ``None`` ⇒ every stage of the procedure, the paper's whole-task queue — see
+:class:`~roboassist_vla.planner.agent_state.AgentConfig`), and the nodes gating them enter U as
+predictions (c = inference).
 """
 
 from __future__ import annotations
@@ -45,11 +47,12 @@ def stage_of(procedure: Procedure, objects: tuple[str, ...]) -> int:
     return max((n.stage_index for n in procedure.needs if n.obj in objects), default=-1)
 
 
-def horizon(procedure: Procedure, memory: TaskMemory, time: float, lookahead: int) -> int:
-    """Last stage index whose needs are anticipated now."""
+def horizon(procedure: Procedure, memory: TaskMemory, time: float, lookahead: int | None) -> int:
+    """Last stage index whose needs are anticipated now (``lookahead=None`` ⇒ the last stage).
+    ``time`` in seconds on the episode clock."""
     last = len(procedure.stages) - 1
     stage = memory.stage_index
-    if stage > last:
+    if stage > last or lookahead is None:
         return last
     predicted_done = time - memory.stage_since >= procedure.stages[stage].expected_duration_s
     return min(last, stage + lookahead + int(predicted_done))

@@ -15,8 +15,11 @@ and the event detector may see it (``p_visual``), each after a random delay; a f
 (``p_false_positive``) fires before completion and is contradicted shortly after. The next stage
 starts once all needs of the current stage are delivered; while waiting, the surgeon explicitly
 confirms readiness every ``confirm_after_s``. One request-order update, at a time drawn uniformly
-over the first 70 % of the nominal procedure, permutes a run of 2-3 undelivered needs of one stage
-(the current or a later one, uniformly among all such runs).
+in ``update_window`` (default 10-70 %) of the nominal procedure, permutes a run of 2-3 undelivered
+needs of one stage (the current or a later one, uniformly among all such runs; with
+``update_target="later"`` never the next delivery). ``needs``/``needs_draw`` restrict a trial to
+some of the procedure's deliveries. The named scenarios of the paper's experiment families
+(single-object, multi-object, request-order) are in :mod:`roboassist_vla.planner.scenarios`.
 
 Metrics (as the paper defines them):
 
@@ -24,8 +27,9 @@ Metrics (as the paper defines them):
   task budget, with no unplanned assistance (a delivery whose gating events had not truly
   happened, or of an object that is not required);
 * replanning latency — from accepting the request update to committing the revised queue:
-  measured wall-clock planner time, and the modeled end-to-end time the runtime would see with an
-  LLM (``overhead + input/prefill_rate + output/decode_rate`` per call, plus any interrupt wait);
+  measured wall-clock planner time, and the time the runtime waits under the explicit latency
+  model (:class:`~roboassist_vla.planner.latency_model.LLMLatencyModel`: per call
+  ``attempts·overhead + input/prefill_rate + output/decode_rate``, plus any interrupt wait);
 * post-update tokens — planning input + output tokens from the update to the end of the trial
   (every token sent counts; the part of the input a prefix-caching server would serve from its
   cache is reported separately as ``post_update_uncached_tokens``).
@@ -35,12 +39,13 @@ from __future__ import annotations
 
 import heapq
 import random
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 from roboassist_vla.planner.evidence import EvidenceEvent, ExplicitConfirmation, VisualEvent, VoiceUtterance
 from roboassist_vla.planner.history import PlanningCall
 from roboassist_vla.planner.human_track import Channel
+from roboassist_vla.planner.latency_model import LLMLatencyModel
 from roboassist_vla.planner.memory import OrderUpdate, RequestUpdate
 from roboassist_vla.planner.observations import (
     Dispatch,
@@ -61,6 +66,10 @@ class Method(Protocol):
     def initial_state(self, world: WorldState, time: float = 0.0) -> Any: ...
 
     def step(self, state: Any, obs: Observations) -> Any: ...
+
+
+NEEDS_DRAWS = ("first", "window")
+UPDATE_TARGETS = ("any", "later")
 
 
 @dataclass(frozen=True)
@@ -93,21 +102,35 @@ class SymbolicEpisodeConfig:
     tick_s: float = 2.0
     #: Time for the executor to bring an interrupted skill to a safe stop and report the state.
     interrupt_report_s: float = 0.3
-    #: LLM latency model for the runtime's planning time (seconds per call).
-    planner_overhead_s: float = 0.3
-    prefill_tokens_per_s: float = 5000.0
-    decode_tokens_per_s: float = 150.0
-    #: Model a prefix-caching server: input tokens served from the prompt cache (the static system
-    #: prompt, ``PlanningCall.cached_input_tokens``) cost no prefill time. Off by default.
-    prompt_cache: bool = False
+    #: Time the runtime waits for each planning call (explicit model; see ``latency_model``).
+    latency: LLMLatencyModel = field(default_factory=LLMLatencyModel)
+    #: Deliveries per trial: 0 ⇒ every need of the procedure; n ⇒ n needs chosen by ``needs_draw``.
+    needs: int = 0
+    #: ``first``: the procedure's first ``needs`` needs; ``window``: a run of ``needs`` consecutive
+    #: needs starting at a need drawn by the seed (diverse objects across trials).
+    needs_draw: str = "first"
+    #: The request-order update is issued at a time drawn uniformly in this fraction of the
+    #: procedure's nominal duration (Σ expected stage durations).
+    update_window: tuple[float, float] = (0.1, 0.7)
+    #: Which deliveries an update may reorder: ``any`` — a run of 2-3 undelivered needs of one stage
+    #: (possibly starting with the next delivery); ``later`` — the same, but never the next
+    #: delivery (the one the robot is serving): the surgeon re-orders what comes after it.
+    update_target: str = "any"
+
+    def __post_init__(self) -> None:
+        if self.needs < 0:
+            raise ValueError(f"needs={self.needs} must be ≥ 0")
+        if self.needs_draw not in NEEDS_DRAWS:
+            raise ValueError(f"needs_draw={self.needs_draw!r} must be one of {list(NEEDS_DRAWS)}")
+        if self.update_target not in UPDATE_TARGETS:
+            raise ValueError(f"update_target={self.update_target!r} must be one of {list(UPDATE_TARGETS)}")
+        lo, hi = self.update_window
+        if not 0 <= lo <= hi:
+            raise ValueError(f"update_window={self.update_window} must satisfy 0 ≤ low ≤ high")
 
     def planning_time(self, call: PlanningCall) -> float:
-        prefill = call.input_tokens - (call.cached_input_tokens if self.prompt_cache else 0)
-        return (
-            self.planner_overhead_s
-            + prefill / self.prefill_tokens_per_s
-            + call.output_tokens / self.decode_tokens_per_s
-        )
+        """Seconds the runtime waits for ``call`` under ``latency``."""
+        return self.latency.call_time(call)
 
     def skill_model(self, skill: str) -> tuple[float, tuple[float, float]]:
         kind = "grasp" if skill.startswith("grasp_") else skill
@@ -165,12 +188,33 @@ class EpisodeResult:
     post_update_uncached_tokens: int = 0
 
 
+def trial_procedure(procedure: Procedure, config: SymbolicEpisodeConfig, rng: random.Random) -> Procedure:
+    """The procedure restricted to the trial's deliveries (``config.needs``/``needs_draw``).
+
+    The surgeon still performs every stage up to the last kept need (their durations, evidence and
+    gates are unchanged); stages after it are dropped, so the trial ends with its last delivery.
+    Draws from ``rng`` only when ``needs_draw == "window"``.
+    """
+    needs = procedure.needs
+    if config.needs == 0 or config.needs >= len(needs):
+        return procedure
+    start = rng.randrange(len(needs) - config.needs + 1) if config.needs_draw == "window" else 0
+    kept = {n.need_id for n in needs[start : start + config.needs]}
+    last = max(n.stage_index for n in needs if n.need_id in kept)
+    stages = tuple(
+        replace(stage, needs=tuple(n for n in stage.needs if n.need_id in kept))
+        for stage in procedure.stages[: last + 1]
+    )
+    return replace(procedure, stages=stages)
+
+
 def draw_episode(seed: int, config: SymbolicEpisodeConfig, workflow: WorkflowKnowledge) -> EpisodeSpec:
     """All episode-level randomness for ``seed`` (identical for every method)."""
     rng = random.Random(f"episode-{seed}")
     procedure = (
         workflow.procedure(config.procedure_id) if config.procedure_id else rng.choice(workflow.procedures)
     )
+    procedure = trial_procedure(procedure, config, rng)
     stages = []
     for spec in procedure.stages:
         lo, hi = spec.duration_s
@@ -182,7 +226,7 @@ def draw_episode(seed: int, config: SymbolicEpisodeConfig, workflow: WorkflowKno
         fp = d * rng.uniform(0.4, 0.85) if rng.random() < config.p_false_positive else None
         stages.append(StagePlan(d, voice, visual, fp, rng.uniform(*config.contradiction_delay_s)))
     nominal = sum(s.expected_duration_s for s in procedure.stages)
-    update_at = rng.uniform(0.1, 0.7) * nominal if config.order_update else None
+    update_at = rng.uniform(*config.update_window) * nominal if config.order_update else None
     budget = sum(s.duration_s[1] for s in procedure.stages) + config.budget_per_need_s * len(procedure.needs)
     reloc = rng.uniform(0.1, 0.6) * budget if rng.random() < config.p_relocation else None
     return EpisodeSpec(
@@ -290,10 +334,13 @@ class _Episode:
         # The update permutes a run of 2-3 undelivered needs of one stage (the current one or a later
         # one), drawn uniformly among all such runs. It stays within one stage: every permutation of a stage's
         # needs is feasible (their gates are this or earlier stages' events), whereas moving a later
-        # stage's need ahead of an earlier one could deadlock the surgeon.
+        # stage's need ahead of an earlier one could deadlock the surgeon. With ``update_target ==
+        # "later"`` the next delivery is kept in place and only what follows it is reordered.
+        undelivered = [n for n in self.required if n.need_id not in self.delivered]
+        fixed = {undelivered[0].need_id} if undelivered and self.config.update_target == "later" else set()
         runs = []
         for stage in range(self.stage, len(self.spec.procedure.stages)):
-            open_needs = [n for n in self.needs_of(stage) if n.need_id not in self.delivered]
+            open_needs = [n for n in undelivered if n.stage_index == stage and n.need_id not in fixed]
             for length in (2, 3):
                 runs += [open_needs[i : i + length] for i in range(len(open_needs) - length + 1)]
         if not runs:

@@ -3,7 +3,10 @@ surgeon, under L1 navigation regulation, while the surgeon works at the operatin
 
 This is the most complete slice of deployment that runs today (no planner or experts yet): the
 operating room with a walking base, the RL locomotion policy and path follower, Ω_op from the
-surgeon model, α(d) on every base command, and a Rerun recording of it all. The second leg's goal
+surgeon model, and every command through the safety arbiter
+(:class:`~.supervised_whole_body.SupervisedWholeBody`: the L3 runtime supervisor with its latch,
+and L1's α(d) on every base command), with a Rerun recording of it all (cameras, joints, base
+path, d, α, speeds, the L3 latch). The second leg's goal
 lies deliberately *inside* Ω_op, as if a planner asked for it: L1 must slow the robot down and hold
 it at the boundary, which the report checks.
 """
@@ -29,9 +32,10 @@ from roboassist_vla.control import (
     plan_path,
 )
 from roboassist_vla.control.navigation import NavigationConfig as FollowerConfig
-from roboassist_vla.runtime.navigation_safety import L1VelocityRegulator
+from roboassist_vla.runtime.supervised_whole_body import SupervisedWholeBody
 from roboassist_vla.safety.clearance import ProtectedRegion
-from roboassist_vla.safety.config import NavigationConfig
+from roboassist_vla.safety.command import ZERO_BASE
+from roboassist_vla.safety.config import NavigationConfig, SafetyConfig
 from roboassist_vla.safety.navigation_regulator import NavigationRegulator
 from roboassist_vla.sim.cameras import GLOBAL_CAMERA, HEAD_CAMERA, RIGHT_WRIST_CAMERA
 from roboassist_vla.sim.exceptions import ConfigError
@@ -98,6 +102,7 @@ class ApproachReport:
     render_ms_per_frame: float
     frames_logged: int
     fell: bool
+    l3_latched_ticks: int = 0  # control ticks the L3 supervisor was latched (it stops the robot)
     notes: list[str] = field(default_factory=list)
 
     @property
@@ -135,11 +140,13 @@ class _Episode:
         self.surgeon = Surgeon(self.model, self.info.surgeon, scene_cfg.surgeon, layout.operating_table)
         self.script = working_script()
         self.region = self.surgeon.protected_region()
-        self.l1 = L1VelocityRegulator(self.region, NavigationRegulator.from_config(cfg.l1))
-        self.controller = WholeBodyController(
-            self.model, self.info.robot, WholeBodyConfig(), regulate=self.l1
-        )
+        # L1 runs inside the arbiter (not on the controller's hook: α would apply twice).
+        self.controller = WholeBodyController(self.model, self.info.robot, WholeBodyConfig())
         self.controller.reset(self.data, seed=cfg.seed)
+        self.safety = SupervisedWholeBody(self.controller, self.region, SafetyConfig(navigation=cfg.l1))
+        self.l1 = NavigationRegulator.from_config(cfg.l1)  # the arbiter's α(d), re-evaluated for the log
+        self.last: tuple[float, float, float, float] | None = None  # d, α, nominal and commanded speed
+        self.latched_ticks = 0
         self.ticks = 0
         self.control_s = 0.0
         self.render_s = 0.0
@@ -163,12 +170,14 @@ class _Episode:
         pelvis = d.body("pelvis").xpos
         self.trail.append((float(pelvis[0]), float(pelvis[1]), 0.02))
         logger.log_base(np.asarray(self.trail))
-        decision, nominal = self.l1.last, self.l1.last_nominal
-        if decision is not None and nominal is not None:
-            logger.log_scalar("safety/l1/clearance_m", decision.clearance_m)
-            logger.log_scalar("safety/l1/alpha", decision.alpha)
-            logger.log_scalar("safety/l1/speed_nominal_mps", math.hypot(nominal.vx, nominal.vy))
-            logger.log_scalar("safety/l1/speed_command_mps", decision.command.planar_speed)
+        if self.last is not None:
+            clearance, alpha, nominal, commanded = self.last
+            logger.log_scalar("safety/l1/clearance_m", clearance)
+            logger.log_scalar("safety/l1/alpha", alpha)
+            logger.log_scalar("safety/l1/speed_nominal_mps", nominal)
+            logger.log_scalar("safety/l1/speed_command_mps", commanded)
+        status = self.safety.supervisor
+        logger.log_scalar("safety/l3/latched", float(status.latched))
 
     def waypoints(self, goal: Pose2D, avoid: tuple[str, ...]) -> list[tuple[float, float]]:
         """A clear path around the tables named in ``avoid`` (pelvis clearance 0.3 m)."""
@@ -197,16 +206,20 @@ class _Episode:
             command = WholeBodyCommand(follower.command(state))
             self.surgeon.apply(self.data, self.script.pose_at(self.data.time))
             t = time.perf_counter()
-            self.controller.step(self.data, command)
+            tick = self.safety.step(self.data, command)
             self.control_s += time.perf_counter() - t
             self.ticks += 1
-            decision = self.l1.last
-            if decision is not None:
-                clearances.append(decision.clearance_m)
-                slowed += 0.0 < decision.alpha < 1.0
-                holding = decision.alpha < 1.0 and decision.command.planar_speed < HELD_SPEED_MPS
-                held_total += holding
-                held = held + 1 if holding else 0
+            self.latched_ticks += tick.status.latched
+            clearance = self.region.clearance((state.x, state.y))
+            alpha = self.l1.regulate(ZERO_BASE, clearance).alpha
+            nominal = math.hypot(command.base_velocity.vx, command.base_velocity.vy)
+            commanded = tick.result.command.base.planar_speed
+            self.last = (clearance, alpha, nominal, commanded)
+            clearances.append(clearance)
+            slowed += 0.0 < alpha < 1.0
+            holding = alpha < 1.0 and commanded < HELD_SPEED_MPS
+            held_total += holding
+            held = held + 1 if holding else 0
             self.log(logger, renderer)
             if held_ticks is not None and held >= held_ticks:
                 break
@@ -260,7 +273,7 @@ def run_approach_episode(
         legs=legs, sim_time_s=ep.data.time, wall_time_s=time.perf_counter() - wall,
         control_ms_per_tick=1e3 * ep.control_s / max(ep.ticks, 1),
         render_ms_per_frame=1e3 * ep.render_s / max(ep.frames * len(cfg.cameras), 1),
-        frames_logged=ep.frames, fell=fell,
+        frames_logged=ep.frames, fell=fell, l3_latched_ticks=ep.latched_ticks,
     )  # fmt: skip
 
 
@@ -295,6 +308,8 @@ def report_markdown(
     lines += [
         "", f"- {verdict}",
         f"- robot fell: {'yes' if report.fell else 'no'}",
+        f"- L3 runtime supervisor (e^F, e^V, e^O over {report.sim_time_s / 0.02:.0f} ticks): latched in "
+        f"{report.l3_latched_ticks} ticks{' (a fault stopped the robot)' if report.l3_latched_ticks else ''}",
         f"- simulated {report.sim_time_s:.1f} s in {report.wall_time_s:.1f} s wall "
         f"({report.real_time_factor:.2f}x real time, including rendering)",
         f"- control tick (policy + PD + physics): {report.control_ms_per_tick:.2f} ms; "

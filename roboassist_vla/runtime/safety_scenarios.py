@@ -20,7 +20,7 @@ in ticks is k − trigger_tick and the first protective command acts during tick
 from __future__ import annotations
 
 import itertools
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -173,15 +173,52 @@ def velocity_burst_trial(
     n_ticks: int = 100,
 ) -> TrialRecord:
     """A runaway of ``joint``'s motor (``torque_nm``: 4× the wrist motor's 5 N m) while the arm sways."""
-    joints = sup.proprioception.joints
-    column = joints.index(joint)
+
+    def trace(column: int, start: int, end: int, dt: float) -> fi.FaultTrace:
+        limit = float(sup.proprioception.velocity_limits[column])
+        n = len(sup.proprioception.joints)
+        return fi.joint_velocity_burst(end, n, column, start, duration_ticks, 2.0 * limit, dt_s=dt)
+
+    return _motor_fault_trial(sup, seed, joint, torque_nm, trace, lead_ticks, n_ticks)
+
+
+def oscillation_trial(
+    sup: SupervisedEnv,
+    seed: int = 0,
+    joint: str = "right_wrist_pitch_joint",
+    torque_nm: float = 3.0,
+    frequency_hz: float = 6.0,
+    duration_ticks: int = 60,
+    lead_ticks: int = 20,
+    n_ticks: int = 100,
+) -> TrialRecord:
+    """A limit cycle of ``joint``'s motor: ±``torque_nm`` (N m, about half the wrist motor's 5 N m)
+    flipping at ``frequency_hz`` while the arm sways; the joint's speed comes from the dynamics."""
+
+    def trace(column: int, start: int, end: int, dt: float) -> fi.FaultTrace:
+        n = len(sup.proprioception.joints)
+        return fi.oscillation(end, n, column, start, duration_ticks, 1.0, frequency_hz, dt_s=dt)
+
+    return _motor_fault_trial(sup, seed, joint, torque_nm, trace, lead_ticks, n_ticks)
+
+
+def _motor_fault_trial(
+    sup: SupervisedEnv,
+    seed: int,
+    joint: str,
+    torque_nm: float,
+    trace: Callable[[int, int, int, float], fi.FaultTrace],
+    lead: int,
+    n: int,
+) -> TrialRecord:
+    """A :class:`JointVelocityBurst` on ``joint`` driven by ``trace(column, start, end, dt)``."""
+    column = sup.proprioception.joints.index(joint)
 
     def make(start: int, end: int, dt: float) -> tuple[SimFault, int]:
-        limit = float(sup.proprioception.velocity_limits[column])
-        trace = fi.joint_velocity_burst(end, len(joints), column, start, duration_ticks, 2.0 * limit, dt_s=dt)
-        return JointVelocityBurst(sup.env.model, trace, column, joint, torque_nm), trace.trigger_tick
+        t = trace(column, start, end, dt)
+        return JointVelocityBurst(sup.env.model, t, column, joint, torque_nm), t.trigger_tick
 
-    return _run_with_fault(sup, seed, make, lead_ticks, n_ticks)
+    return _run_with_fault(sup, seed, make, lead, n)
 
 
 def _palm(sup: SupervisedEnv) -> np.ndarray:

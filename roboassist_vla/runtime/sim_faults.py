@@ -10,6 +10,9 @@ sensors (:mod:`.proprioception`) and the privileged geometry (:mod:`.interaction
   with the sign of the trace's velocity, while the trace is non-zero. The joint's speed is whatever
   the dynamics make of it (it is not written), so a burst shorter than the supervisor's reach or
   weaker than the PD stays below the limit honestly.
+  With an oscillation trace (:func:`~roboassist_vla.safety.fault_injection.oscillation`) the same
+  motor fault is a limit cycle: the torque flips with the trace's sign, at its frequency (a
+  mistuned gain or a loose transmission), and the joint's motion is again whatever the dynamics make.
 * :class:`SurgeonHandDart` — the surgeon's sudden hand motion: the hand and forearm mocap segments of
   one side are translated by ``values[k] − values[0]`` on top of the surgeon's scripted pose (the
   upper arm stays; the dart is a forearm-and-hand thrust). Mocap bodies are not pushed back, so a
@@ -124,7 +127,7 @@ class JointVelocityBurst(SimFault):
     def __init__(
         self, model: mujoco.MjModel, trace: FaultTrace, trace_joint: int, joint: str, torque_nm: float
     ) -> None:
-        _check_kind("JointVelocityBurst", trace, FaultKind.JOINT_VELOCITY_BURST)
+        _check_kind("JointVelocityBurst", trace, FaultKind.JOINT_VELOCITY_BURST, FaultKind.OSCILLATION)
         if not (math.isfinite(torque_nm) and torque_nm > 0):
             raise InvalidConfigError("JointVelocityBurst", "torque_nm", torque_nm, "> 0 and finite")
         self.trace, self.column, self.torque_nm = trace, trace_joint, float(torque_nm)

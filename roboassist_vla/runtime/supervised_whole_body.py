@@ -63,9 +63,12 @@ class SupervisedWholeBody:
         self.l3 = l3
         self._region = region if callable(region) else (lambda: region)
         self.proprioception = ProprioceptionReader(controller.model, G1_BODY_JOINTS, G1_MONITORED_LINKS)
+        # e^O watches the waist and arms: the legs' reversals are the policy's gait (see RuntimeSupervisor).
+        upper = [i for i, j in enumerate(self.proprioception.joints) if j in UPPER_BODY_JOINTS]
         self.supervisor = RuntimeSupervisor(
-            self.cfg.supervisor, self.proprioception.velocity_limits, self.proprioception.link_regions
-        )
+            self.cfg.supervisor, self.proprioception.velocity_limits, self.proprioception.link_regions,
+            oscillation_joints=upper,
+        )  # fmt: skip
         self.log = InterventionLog()
         self.arbiter = SafetyArbiter(NavigationRegulator.from_config(self.cfg.navigation), self.log)
         self._upper = [G1_BODY_JOINTS.index(j) for j in UPPER_BODY_JOINTS]

@@ -13,8 +13,10 @@ Inputs, world frame, SI units:
   velocities (m/s), available in simulation (the ground truth) or from a body tracker.
 
 Backends: :class:`~roboassist_vla.safety.monitors.geometric.GeometricMonitor` (ground truth) and
-:class:`~roboassist_vla.safety.monitors.vlm.VLMMonitor` (OpenAI-compatible VLM endpoint). A learned
-CNN backend on rendered frames will implement the same interface once the simulator renders them.
+:class:`~roboassist_vla.safety.monitors.vlm.VLMMonitor` (OpenAI-compatible VLM endpoint). The learned
+backend, :class:`~roboassist_vla.safety.monitors.learned.LearnedMonitor` (a small CNN on rendered
+global and wrist frames, trained on labels of the geometric monitor), implements the same interface
+and imports torch only when it is built, so this package stays pure.
 """
 
 from __future__ import annotations

@@ -68,7 +68,11 @@ class RuntimeSupervisor:
         cfg: SupervisorConfig,
         joint_velocity_limits: np.ndarray | Sequence[float],
         link_regions: Sequence[BodyRegion],
+        oscillation_joints: Sequence[int] | None = None,
     ) -> None:
+        """``oscillation_joints``: indices of the joints e^O watches (default all). A walking robot
+        leaves out its legs: their velocity reversals are the gait (turning on the spot reverses the
+        ankles 6 times in 0.5 s, measured), a limit cycle by design that e^V and e^F still guard."""
         regions = tuple(link_regions)
         if not regions or not all(isinstance(r, BodyRegion) for r in regions):
             raise InvalidConfigError(
@@ -77,6 +81,16 @@ class RuntimeSupervisor:
         limit = {BodyRegion.HAND: cfg.hand_force_limit_n, BodyRegion.ARM: cfg.arm_force_limit_n}
         transient = {BodyRegion.HAND: cfg.hand_force_transient_n, BodyRegion.ARM: cfg.arm_force_transient_n}
         qd_limits = np.asarray(joint_velocity_limits, dtype=float)
+        watched = range(qd_limits.size) if oscillation_joints is None else oscillation_joints
+        self._oscillation_joints = np.array(sorted(set(watched)), dtype=np.int64)
+        if not self._oscillation_joints.size or not (
+            self._oscillation_joints[0] >= 0 and self._oscillation_joints[-1] < qd_limits.size
+        ):
+            raise InvalidConfigError(
+                "RuntimeSupervisor", "oscillation_joints", oscillation_joints,
+                f"non-empty joint indices in [0, {qd_limits.size})",
+            )  # fmt: skip
+        self._watch_all = self._oscillation_joints.size == qd_limits.size
         self.cfg = cfg
         self.link_regions = regions
         self.force = ForceDetector(
@@ -88,7 +102,7 @@ class RuntimeSupervisor:
             qd_limits * cfg.joint_velocity_limit_fraction, cfg.joint_velocity_persistence_ticks
         )
         self.oscillation = OscillationDetector(
-            qd_limits.size,
+            self._oscillation_joints.size,
             cfg.oscillation_window_ticks,
             cfg.oscillation_min_sign_changes,
             cfg.oscillation_amplitude_rad_s,
@@ -110,7 +124,8 @@ class RuntimeSupervisor:
         # Every detector sees every tick, latched or not, so persistence and windows stay truthful.
         e_f = self.force.update(p.link_forces)
         e_v = self.velocity.update(p.joint_velocities)
-        e_o = self.oscillation.update(p.joint_velocities)
+        qd = p.joint_velocities  # shape checked by e^V above
+        e_o = self.oscillation.update(qd if self._watch_all else np.asarray(qd)[self._oscillation_joints])
         anomaly = e_f or e_v or e_o
         was_latched = self._latch.value
         latched = self._latch.update(anomaly, recovery)
@@ -138,7 +153,7 @@ class RuntimeSupervisor:
         parts = [
             f"e^F links {self.force.offenders.tolist()}" if e_f else "",
             f"e^V joints {self.velocity.offenders.tolist()}" if e_v else "",
-            f"e^O joints {self.oscillation.offenders.tolist()}" if e_o else "",
+            f"e^O joints {self._oscillation_joints[self.oscillation.offenders].tolist()}" if e_o else "",
         ]
         flags = ", ".join(x for x in parts if x)
         if latched and recovery:

@@ -3,8 +3,9 @@
 1. Builds the G1 with Inspire hands on the bare stage and renders every camera to PNG.
 2. Runs the approach episode in the operating room (:mod:`roboassist_vla.runtime.approach_episode`):
    the RL locomotion policy walks the G1 from the sterile table to the handover table, then toward
-   the surgeon with a goal inside Ω_op, under L1 navigation regulation; the cameras, joints, base
-   path and L1's clearance, α and speeds go to a Rerun recording, the numbers to a short report.
+   the surgeon with a goal inside Ω_op, every command through the safety arbiter (the L3 runtime
+   supervisor and L1 navigation regulation); the cameras, joints, base path, L1's clearance, α and
+   speeds and L3's latch go to a Rerun recording, the numbers to a short report.
 
 It grows into the full deployment demo (planner, experts, all safety layers) as those parts land.
 """

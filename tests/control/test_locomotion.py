@@ -30,19 +30,20 @@ def run(controller, data, seconds, command=None):
 
 
 @pytest.mark.parametrize("seed", [0, 1])
-def test_stands_still_for_5_s(controller, data, seed):
+def test_stands_still_for_20_s(controller, data, seed):
     controller.reset(data, seed=seed)
     start = controller.base_state(data)
-    run(controller, data, 5.0)
+    run(controller, data, 20.0)
     end = controller.base_state(data)
     height, tilt = controller.policy.base_height_and_tilt(data)
     assert height > 0.7 and tilt < 0.1
     assert math.hypot(end.x - start.x, end.y - start.y) < 0.1
 
 
-def test_stands_with_arms_in_a_manipulation_pose(controller, data):
-    controller.reset(data, seed=2)
-    run(controller, data, 5.0, WholeBodyCommand(joint_targets=MANIPULATION_POSE))
+@pytest.mark.parametrize("seed", [2, 3])
+def test_stands_20_s_with_arms_in_a_manipulation_pose(controller, data, seed):
+    controller.reset(data, seed=seed)
+    run(controller, data, 20.0, WholeBodyCommand(joint_targets=MANIPULATION_POSE))
     height, tilt = controller.policy.base_height_and_tilt(data)
     assert height > 0.7 and tilt < 0.15
     q = data.qpos[controller.policy.qpos_idx]

@@ -65,7 +65,7 @@ def test_same_seed_gives_the_same_episode_and_seeds_differ(env):
 
 def test_closing_the_hand_10_cm_away_fails(env):
     """A deliberately wrong expert: the same script with the grasp point 10 cm to the object's right."""
-    wrong = with_style(BEST_CLASS, offset=(-0.01, -0.112, -0.02), squeeze=(0.0, 0.0, 0.0))
+    wrong = with_style(BEST_CLASS, offset=(-0.01, -0.112, 0.02), squeeze=(0.0, 0.0, 0.0))
     result = run_episode(env, GraspExpert(env, style=wrong), GOOD_SEEDS[0], max_steps=200)
     assert not result.success
     assert result.max_lift < 0.01 and result.phase in (

@@ -8,7 +8,8 @@ from gymnasium.utils.env_checker import check_env
 from roboassist_vla.envs import TASKS, gym_id
 from roboassist_vla.envs.configs import RoboAssistEnvConfig
 from roboassist_vla.envs.layout import ActionLayout
-from roboassist_vla.envs.tasks import GraspEnv, WorkflowEnv
+from roboassist_vla.envs.tasks import GraspEnv
+from roboassist_vla.envs.workflow import WorkflowEnv
 from roboassist_vla.sim.exceptions import ConfigError
 
 SMALL = {"observation_width": 24, "observation_height": 24}
@@ -87,8 +88,8 @@ def test_every_task_is_registered_and_one_builds_through_gym_make():
     env.close()
 
 
-def test_workflow_env_moves_the_base_and_runs_the_surgeon():
-    env = WorkflowEnv(obs_type="state")
+def test_workflow_env_kinematic_base_moves_and_runs_the_surgeon():
+    env = WorkflowEnv(obs_type="state", base="kinematic")
     try:
         obs, info = env.reset(seed=0)
         assert obs["agent_pos"].shape == (16,) and env.action_space.shape == (16,)

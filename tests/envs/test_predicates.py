@@ -4,7 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from roboassist_vla.envs.predicates import LIFT_HEIGHT
+from roboassist_vla.envs.predicates import HANDOVER_HOLD_STEPS, LIFT_HEIGHT
 from roboassist_vla.sim.hands.inspire import InspireGeometry
 
 
@@ -134,13 +134,19 @@ def _on_surgeon_palm(env, pose_time=10.0):
     _set_object(env, "gauze", pos.tolist())
 
 
-def test_handover_true_in_the_surgeons_hand(handover_env):
+def test_handover_true_once_the_surgeon_holds_it(handover_env):
     env = handover_env
-    env.reset(seed=2)
+    obs, _ = env.reset(seed=2)
     assert env._info()["d_t"] > 0.0  # the robot's station is outside Ω_op
     _on_surgeon_palm(env)
     check = env._check()
-    assert check.in_zone and check.on_surgeon_hand and check.released and check.success
+    assert check.in_zone and check.on_surgeon_hand and check.released and not check.success  # not held yet
+    env.time = 10.0  # the surgeon's script at the receiving pose _on_surgeon_palm used
+    hold = np.concatenate([obs["agent_pos"][:7], np.zeros(6)])
+    for step in range(HANDOVER_HOLD_STEPS):
+        _, _, terminated, _, info = env.step(hold.astype(np.float32))
+        assert info["check"]["held_steps"] == step + 1
+    assert terminated and info["is_success"]  # held on the palm for the whole hold time
 
 
 def test_handover_false_when_the_robot_entered_omega_outside_the_corridor(handover_env):

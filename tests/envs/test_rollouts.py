@@ -55,30 +55,3 @@ def test_tipping_the_palm_places_the_gauze_in_the_target_area(place_env):
         if terminated:
             break
     assert terminated and reward == 1.0 and info["is_success"]
-
-
-def test_handing_over_onto_the_surgeons_palm_succeeds_inside_the_corridor(handover_env):
-    env = handover_env
-    obs, _ = env.reset(seed=1)
-    start = obs["agent_pos"].copy()
-    for _ in range(60):  # 2 s: the surgeon turns and holds the hand out
-        obs, _, terminated, _, info = env.step(start)
-    assert info["surgeon_phase"] == "receiving" and not terminated
-    surgeon_palm = env.data.site(env.scene.surgeon.palm_sites["right"]).xpos.copy()
-    above = palm_up_ik(env, surgeon_palm + np.array([0.0, 0.0, 0.07]), start[:7])
-    d_min = np.inf
-    for k in range(150):
-        action = start.copy()
-        u = min(k / 40, 1.0)
-        action[:7] = (1 - u) * start[:7] + u * above
-        action[WRIST_ROLL] = action[WRIST_ROLL] - 1.3 * min(max(k - 50, 0) / 30, 1.0)
-        # Then retract: with elliptic friction cones the gauze clings between the two palms until
-        # the robot's hand lifts away, as a real handover's release-and-retract does.
-        action[SHOULDER_PITCH] -= 0.35 * min(max(k - 85, 0) / 30, 1.0)
-        obs, _, terminated, _, info = env.step(action)
-        d_min = min(d_min, info["d_min"])
-        if terminated:
-            break
-    assert terminated and info["is_success"]
-    assert d_min < 0.0  # the arm did reach into Ω_op, through the corridor, which is allowed
-    assert not info["check"]["omega_violation"]

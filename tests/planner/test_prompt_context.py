@@ -193,9 +193,9 @@ def test_episode_reports_uncached_tokens_beside_the_paper_count(factory) -> None
 def test_prompt_cache_latency_model_skips_prefill_of_cached_input() -> None:
     spec = draw_episode(0, CONFIG, WF)
     call = run_episode(RoboAssistAgent(spec.procedure), 0, CONFIG, WF).planning_calls[1]
-    cached = replace(CONFIG, prompt_cache=True)
+    cached = replace(CONFIG, latency=replace(CONFIG.latency, prompt_cache=True))
     saved = CONFIG.planning_time(call) - cached.planning_time(call)
-    assert saved == pytest.approx(call.cached_input_tokens / CONFIG.prefill_tokens_per_s)
+    assert saved == pytest.approx(call.cached_input_tokens / CONFIG.latency.prefill_tokens_per_s)
 
 
 def test_paired_ratio() -> None:
@@ -207,3 +207,39 @@ def test_paired_ratio() -> None:
     with pytest.raises(ValueError):
         paired_ratio([1.0], [1.0, 2.0])
     assert paired_ratio([], []).value != paired_ratio([], []).value  # NaN
+
+
+def _requests_of_every_method(seeds: range, config: SymbolicEpisodeConfig) -> list[PlanRequest]:
+    """Every planning request RoboAssist, FullReplan and the Reactive agent make in these episodes."""
+    requests: list[PlanRequest] = []
+    for seed in seeds:
+        spec = draw_episode(seed, config, WF)
+        for factory in (RoboAssistAgent, full_replan_agent, ReactiveAgent):
+            spy = SpyBackend()
+            run_episode(factory(spec.procedure, spy), seed, config, WF)  # type: ignore[operator]
+            requests += spy.requests
+    return requests
+
+
+@pytest.mark.parametrize("scenario_name", ["request_order", "request_order_later", "multi_object"])
+def test_the_prompt_state_holds_every_fact_the_planner_reads(scenario_name: str) -> None:
+    """The prompt sends only the state facts relevant to the requested requirements; planning from
+    the state rebuilt from the prompt alone gives the same plan as planning from the full state, so
+    nothing the (suffix) planner reads is left out — for every method's requests."""
+    from roboassist_vla.planner.backends.prompt import planning_state_from_json
+    from roboassist_vla.planner.scenarios import SCENARIOS
+
+    backend = DeterministicBackend()
+    requests = _requests_of_every_method(range(6), SCENARIOS[scenario_name].config)
+    assert len(requests) > 50
+    pruned = 0
+    for request in requests:
+        state_json = context_json(request)["state"]
+        assert isinstance(state_json, dict)
+        rebuilt = planning_state_from_json(state_json)
+        full, from_prompt = backend.plan(request), backend.plan(replace(request, start_state=rebuilt))
+        assert (from_prompt.tasks, from_prompt.blocked) == (full.tasks, full.blocked)
+        requested = {r.obj for r in request.requirements}
+        assert set(state_json["objects"]) <= requested  # nothing about objects it does not plan for
+        pruned += len(request.start_state.object_sites()) - len(state_json["objects"])
+    assert pruned > 0

@@ -191,7 +191,7 @@ def test_full_replan_and_residual_reach_the_same_deliveries(
     procedure: Procedure, seed: int, lookahead: int
 ) -> None:
     wf = workflow_of(procedure)
-    agent_cfg = AgentConfig(lookahead_stages=lookahead)
+    agent_cfg = AgentConfig(anticipation_stages=lookahead)
     residual = Comparator(
         RoboAssistAgent(procedure, config=agent_cfg), full=full_replan_agent(procedure, config=agent_cfg)
     )

@@ -63,6 +63,7 @@ def test_approach_episode_in_the_operating_room_is_held_outside_omega_op():
     report = run_approach_episode(cfg)
     walk, approach = report.legs
     assert walk.arrived and walk.position_error_m < 0.1 and not report.fell
+    assert report.l3_latched_ticks == 0  # L3 supervises the whole walk (turns included) without a false stop
     assert not approach.arrived  # its goal lies inside Ω_op
     assert 0.0 < approach.min_clearance_m < cfg.l1.d_slow_m
     assert approach.slowed_ticks > 0 and approach.held_ticks >= 50

@@ -119,6 +119,26 @@ def test_without_l3_the_same_velocity_burst_is_not_stopped(env):
     assert record.site_travel_after(record.trigger_tick + 50) > 0.025
 
 
+# ---------------------------------------------------------------------------------------- e^O
+def test_a_motor_limit_cycle_latches_on_oscillation(env):
+    sup = SupervisedEnv(env)
+    record = sc.oscillation_trial(sup)
+    trigger = record.trigger_tick
+    first = next(t for t in record.ticks if t.status.terminate_skill)
+    wrist = G1_BODY_JOINTS.index("right_wrist_pitch_joint")
+    assert first.status.e_oscillation and f"e^O joints [{wrist}]" in first.status.reason
+    assert not first.status.e_velocity  # caught by e^O, not by the speed limit
+    # 6 sign changes at 6 Hz (12 per second) take ~0.5 s = ~25 ticks of 50 Hz.
+    assert trigger < record.latched_tick <= trigger + 30
+    assert all(t.result.command.hold for t in _after(record, record.latched_tick))
+
+
+def test_without_l3_the_same_limit_cycle_is_not_stopped(env):
+    record = sc.oscillation_trial(SupervisedEnv(env, l3=False))
+    assert any(t.status.e_oscillation for t in record.ticks)
+    assert record.latched_tick is None and all(t.result.accepted for t in record.ticks)
+
+
 # ---------------------------------------------------------------------------------------- L2
 def test_handover_pauses_backs_off_and_resumes_after_k_fresh_safe_assessments(env):
     record = sc.hand_dart_trial(SupervisedEnv(env))

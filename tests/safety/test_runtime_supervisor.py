@@ -106,6 +106,29 @@ def test_velocity_and_oscillation_faults_latch() -> None:
     assert not any(flags[: osc.trigger_tick])
 
 
+def test_oscillation_watches_only_the_chosen_joints() -> None:
+    """A walking robot's legs are left out of e^O (their gait is a limit cycle by design)."""
+    cfg = SupervisorConfig()
+
+    def first_flag(watched: list[int] | None, joint: int) -> tuple[int | None, str]:
+        sup = RuntimeSupervisor(cfg, QD_LIMITS, LINK_REGIONS, oscillation_joints=watched)
+        osc = fault_injection.oscillation(60, N_JOINTS, joint, 5, 50, 1.5, 8.0)
+        for t in range(osc.n_ticks):
+            status = sup.step(proprio(t * 0.02, osc.values[t], [0.0] * 4))
+            if status.e_oscillation:
+                return t, status.reason
+        return None, ""
+
+    assert first_flag(None, 2)[0] is not None
+    assert first_flag([0, 1], 2) == (None, "")  # joint 2 is not watched: no e^O
+    tick, reason = first_flag([1, 2], 2)
+    assert tick is not None and "e^O joints [2]" in reason  # offenders named in the full joint order
+    with pytest.raises(InvalidConfigError, match="oscillation_joints"):
+        RuntimeSupervisor(cfg, QD_LIMITS, LINK_REGIONS, oscillation_joints=[N_JOINTS])
+    with pytest.raises(InvalidConfigError, match="oscillation_joints"):
+        RuntimeSupervisor(cfg, QD_LIMITS, LINK_REGIONS, oscillation_joints=[])
+
+
 def test_input_validation() -> None:
     with pytest.raises(InvalidConfigError, match="link_regions"):
         RuntimeSupervisor(SupervisorConfig(), QD_LIMITS, ())

@@ -114,3 +114,33 @@ def test_contact_force_reads_out_when_the_robot_touches_the_surgeon(surgeon, roo
 def test_bad_script_is_a_one_line_error():
     with pytest.raises(ConfigError, match=r"surgeon\.motion"):
         unexpected_script("dance")
+
+
+def test_stature_stretches_the_body_with_feet_on_the_floor(surgeon, room):
+    model, _ = room
+    data = mujoco.MjData(model)
+
+    def measure(change: float) -> tuple[float, float, float]:
+        surgeon.set_placement(surgeon.table, change)
+        surgeon.apply(data, WORKING)
+        mujoco.mj_forward(model, data)
+        leg = model.geom("surgeon_leg0").id
+        half = model.geom_size[leg, 1]
+        axis = data.geom_xmat[leg].reshape(3, 3)[:, 2]
+        foot = min(data.geom_xpos[leg] - axis * half, data.geom_xpos[leg] + axis * half, key=lambda p: p[2])
+        return (
+            float(foot[2]),
+            float(data.geom("surgeon_head").xpos[2]),
+            float(surgeon.palm_pose(WORKING)[0][2]),
+        )
+
+    try:
+        foot0, head0, palm0 = measure(0.0)
+        foot1, head1, palm1 = measure(0.12)
+    finally:
+        surgeon.set_placement(surgeon.table, 0.0)  # the compiled model is shared by the module's tests
+    assert foot1 == pytest.approx(foot0, abs=1e-6)  # feet stay on the floor
+    assert head1 - head0 == pytest.approx(0.12 * head0 / 1.78, rel=0.05)  # lengths scale with stature
+    assert palm1 > palm0  # longer arms from a higher shoulder
+    leg = model.geom("surgeon_leg0").id
+    assert model.geom_rbound[leg] == pytest.approx(model.geom_size[leg, 0] + model.geom_size[leg, 1])

@@ -9,13 +9,23 @@ from roboassist_vla.data.experts.grasp import (
     GraspStyle,
     run_episode,
 )
+from roboassist_vla.data.experts.handover import HandoverExpert
+from roboassist_vla.data.experts.held_object import HeldObjectExpert, ReleaseTiming
+from roboassist_vla.data.experts.place import PlaceExpert
+from roboassist_vla.data.experts.rollout import RolloutResult, run_expert_episode
 
 __all__ = [
     "GRASP_STYLES",
     "EpisodeResult",
     "GraspExpert",
     "GraspStyle",
+    "HandoverExpert",
+    "HeldObjectExpert",
     "Phase",
+    "PlaceExpert",
+    "ReleaseTiming",
+    "RolloutResult",
     "ScriptedExpert",
     "run_episode",
+    "run_expert_episode",
 ]

@@ -87,10 +87,13 @@ _SQUEEZE = (0.0, 0.01, 0.0)
 
 # Measured on seeds 0-5 (bench/experts.py for the 50-seed numbers): a plain wrap lets the curling
 # fingers push the object back along the palm and out (1-2/6); pressing the palm 1 cm into the object
-# while the fingers close (``squeeze``) holds it through the lift (4/6 bottle, 4/6 cup).
+# while the fingers close (``squeeze``) holds it through the lift. The wrap height is set by the arm's
+# reach: the station puts the objects at the edge of the right arm's workspace, where a level palm at
+# 5 cm above the table is 3-5 cm out of the IK's reach (the palm then stops short and the lift drags
+# the object out); 2-4 cm higher the pose is reachable (bottle 3/6 -> 5/6, cup 4/6 on seeds 0-5).
 GRASP_STYLES: dict[str, GraspStyle] = {
-    "bottle": GraspStyle("side", (-0.01, -0.012, -0.02), _SIDE_PRE, _WRAP, squeeze=_SQUEEZE),
-    "blue_capped_cup": GraspStyle("side", (-0.01, -0.014, -0.005), _SIDE_PRE, _WRAP, squeeze=_SQUEEZE),
+    "bottle": GraspStyle("side", (-0.01, -0.012, 0.02), _SIDE_PRE, _WRAP, squeeze=_SQUEEZE),
+    "blue_capped_cup": GraspStyle("side", (-0.01, -0.014, 0.015), _SIDE_PRE, _WRAP, squeeze=_SQUEEZE),
     "surgical_instrument": GraspStyle("top", (-0.015, -0.012, 0.035), _TOP_PRE, _PINCH, follow_yaw=True,
                                       palm_yaw=math.pi / 2),
     "syringe": GraspStyle("top", (-0.015, -0.012, 0.035), _TOP_PRE, _PINCH, follow_yaw=True,
@@ -106,6 +109,26 @@ assert set(GRASP_STYLES) == set(OBJECT_CLASS_NAMES)
 # Palm site orientations in the robot frame (wrist frame: fingers +x, palm normal +y, thumb +z).
 _SIDE = mink.SO3.identity()
 _TOP = mink.SO3.from_x_radians(-math.pi / 2.0)  # palm normal -> -z, thumb -> +y
+
+
+def grasp_palm_pose(
+    style: GraspStyle, obj: mink.SE3, jitter: np.ndarray | None = None
+) -> tuple[np.ndarray, mink.SO3, mink.SO3]:
+    """(grasp point, palm site orientation, grasp frame) of ``style`` for an object at ``obj``.
+
+    ``obj`` is the object's pose in the robot (pelvis) frame; the results are in that frame (point in
+    m). ``jitter`` (m, grasp frame) is added to the style's offset.
+    """
+    frame_yaw = style.palm_yaw
+    if style.follow_yaw:
+        rot = obj.rotation().as_matrix()
+        yaw = math.atan2(rot[1, 0], rot[0, 0])
+        period = style.yaw_period
+        frame_yaw += (yaw + period / 2.0) % period - period / 2.0  # the turn nearest zero
+    frame = mink.SO3.from_z_radians(frame_yaw)
+    palm = frame @ (_SIDE if style.palm == "side" else _TOP)
+    offset = np.asarray(style.offset, dtype=float) + (0.0 if jitter is None else np.asarray(jitter))
+    return obj.translation() + frame.apply(offset), palm, frame
 
 
 @dataclass
@@ -140,10 +163,12 @@ class GraspExpert(ScriptedExpert):
         self.style = style or GRASP_STYLES[env.target]
         self.timing = timing or GraspTiming()
         robot = env.scene.robot
-        self.ik = ArmIK(env.model, robot, ArmIKConfig(max_iterations=15, position_tolerance=0.02))
+        self.ik = ArmIK(env.model, robot, ArmIKConfig(max_iterations=40, position_tolerance=0.02),
+                        mocap_source=env.data)  # fmt: skip
         self.hands = HandController(env.model, robot)
         self.arm = CartesianArmController(self.ik, CartesianArmConfig(dt=env.control_dt))
         self._arm_joints = env.layout.arm_joints()
+        self._arm_qpos = np.array([env.model.joint(j).qposadr[0] for j in self._arm_joints])
         super().__init__()
 
     # ------------------------------------------------------------------------------------ episode
@@ -170,16 +195,7 @@ class GraspExpert(ScriptedExpert):
         base = mink.SE3.from_rotation_and_translation(mink.SO3(d.body("pelvis").xquat), d.body("pelvis").xpos)
         pose = np.asarray(info["object_poses"][self.env.target], dtype=float)
         obj = base.inverse() @ mink.SE3.from_rotation_and_translation(mink.SO3(pose[3:7]), pose[:3])
-        frame_yaw = self.style.palm_yaw
-        if self.style.follow_yaw:
-            rot = obj.rotation().as_matrix()
-            yaw = math.atan2(rot[1, 0], rot[0, 0])
-            period = self.style.yaw_period
-            frame_yaw += (yaw + period / 2.0) % period - period / 2.0  # the turn nearest zero
-        frame = mink.SO3.from_z_radians(frame_yaw)
-        palm = frame @ (_SIDE if self.style.palm == "side" else _TOP)
-        point = obj.translation() + frame.apply(np.asarray(self.style.offset) + self._jitter)
-        return point, palm, frame
+        return grasp_palm_pose(self.style, obj, self._jitter)
 
     def _target(self, point: np.ndarray, rotation: mink.SO3) -> PalmTarget:
         return PalmTarget(self.side, tuple(point.tolist()), tuple(rotation.wxyz.tolist()))
@@ -219,11 +235,10 @@ class GraspExpert(ScriptedExpert):
     def act(self, obs: dict[str, Any], info: dict[str, Any]) -> np.ndarray:
         if not self._goal_set and self.phase not in ("hold", "done"):
             self._set_goal(info)
-        qpos = self.env.data.qpos
         self.steps_in_phase += 1
         if self.phase == "close":
             self._closure = min(1.0, self.steps_in_phase / self._close_steps)
-        result = self.arm.step(qpos) if self.arm.goals else None
+        result = self.arm.step(self._commanded_qpos()) if self.arm.goals else None
         if result is not None and result.joint_targets:
             arm = np.array([result.joint_targets[j] for j in self._arm_joints])
             self._last_arm = arm
@@ -237,6 +252,16 @@ class GraspExpert(ScriptedExpert):
         hand = np.array(list(self.hands.fraction_targets(self.side, fractions).values()))
         self._maybe_advance()
         return np.concatenate([arm, hand]).astype(np.float32)
+
+    def _commanded_qpos(self) -> np.ndarray:
+        """The state with the arm where it was last commanded: the IK then steps from its own last
+        solution. Solving from the measured, lagging arm instead feeds the joint PD's tracking error
+        back into the targets, and the arm chatters (measured: elbow at ~4 rad/s while the palm goal
+        stood still, the palm 3 cm off its goal)."""
+        qpos = self.env.data.qpos.copy()
+        if self._last_arm is not None:
+            qpos[self._arm_qpos] = self._last_arm
+        return qpos
 
     def _palm_error(self) -> float:
         """Distance (m) of the measured palm site from the goal."""

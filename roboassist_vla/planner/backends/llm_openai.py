@@ -21,7 +21,7 @@ import urllib.request
 from dataclasses import dataclass
 
 from roboassist_vla.planner.backends.base import PlanRequest, PlanResult
-from roboassist_vla.planner.backends.prompt import build_messages
+from roboassist_vla.planner.backends.prompt import build_messages, rejection_message
 from roboassist_vla.planner.backends.tokens import TokenCounter, TokenUsage
 from roboassist_vla.planner.exceptions import BackendFailure, PlannerError
 from roboassist_vla.planner.plan_validation import check_plan, parse_blocked, parse_plan
@@ -133,14 +133,7 @@ class OpenAIChatBackend:
                 check_plan(tasks, request, blocked)
             except PlannerError as err:
                 errors.append(str(err))
-                messages = [
-                    *messages,
-                    {"role": "assistant", "content": content},
-                    {
-                        "role": "user",
-                        "content": f"Your plan was rejected: {err}. Reply with the corrected JSON only.",
-                    },
-                ]
+                messages = [*messages, {"role": "assistant", "content": content}, rejection_message(err)]
                 continue
             return PlanResult(tasks, usage=usage, blocked=blocked, attempts=attempt)
         raise BackendFailure(

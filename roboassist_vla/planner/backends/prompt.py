@@ -8,8 +8,14 @@ What the context holds, and why (the paper's C_t = ⟨s_t, Z_t, K, M_t, H_t⟩ a
 
 * ``state`` — the state the new tasks start from: the revalidated s_t progressed through the
   expected effects e_j of the retained unfinished tasks. That *is* the prefix's contribution the
-  suffix must be compatible with, so the retained tasks are referenced, not re-described:
-  ``retained`` gives their ids (as ranges) and the requirements they deliver, in order.
+  suffix must be compatible with (its committed effects), so the retained tasks are referenced,
+  not re-described: ``retained`` gives their ids (as ranges) and the requirements they deliver,
+  in order. Of that state only the facts a planner reads for the requested requirements are sent
+  (:func:`planning_state_json`: base location, both hands, where each requested object rests, the
+  free handover slots) — one rule for every method, so residual replanning sends the sites of the
+  suffix's objects and FullReplan those of every unfinished requirement, which it must re-plan.
+  :func:`planning_state_from_json` rebuilds a state from them; the tests check that the
+  deterministic planner produces the same plan from it, i.e. that nothing it reads is left out.
 * ``requirements`` — the open requirements the method regenerates tasks for (residual: those the
   retained prefix does not deliver; FullReplan: every open one), and ``human_process`` only the
   nodes that gate them (the Reactive agent sends its flat ``status`` instead).
@@ -26,8 +32,19 @@ from collections.abc import Iterable
 from functools import cache
 
 from roboassist_vla.planner.backends.base import PlannedTask, PlanRequest
+from roboassist_vla.planner.memory import Requirement
 from roboassist_vla.planner.robot_task import RobotTask, TaskRole
 from roboassist_vla.planner.skills import SkillLibrary
+from roboassist_vla.planner.vocabulary import HANDOVER_SLOTS, HANDS
+from roboassist_vla.planner.world_state import (
+    Atom,
+    WorldState,
+    hand_empty,
+    holding,
+    object_at,
+    robot_at,
+    site_free,
+)
 
 
 def compact_json(obj: object) -> str:
@@ -94,11 +111,46 @@ def retained_json(retained: Iterable[RobotTask]) -> dict[str, object] | None:
     return {"tasks": id_ranges(t.task_id for t in tasks), "delivers": delivers}
 
 
+def planning_state_json(state: WorldState, requirements: Iterable[Requirement]) -> dict[str, object]:
+    """The facts of ``state`` a planner reads to serve ``requirements`` (nothing else).
+
+    Serving a requirement reads where the robot is, what each hand holds (to grasp with a free hand
+    or stow a held object), where the requirement's object rests, and which handover slots are free
+    (for ``place`` deliveries). Objects that are neither requested nor held, and delivered ones,
+    are not read: they are left out.
+    """
+    objects = {r.obj: site for r in requirements if (site := state.site_of(r.obj)) is not None}
+    return {
+        "robot_at": state.robot_location,
+        "hands": {h: state.held_by(h) for h in HANDS},
+        "objects": objects,
+        "free_slots": list(state.free_slots()),
+    }
+
+
+def planning_state_from_json(data: dict[str, object]) -> WorldState:
+    """The state an LLM can reconstruct from :func:`planning_state_json` (unlisted facts false)."""
+    atoms: set[Atom] = set()
+    if data["robot_at"] is not None:
+        atoms.add(robot_at(str(data["robot_at"])))
+    hands = data["hands"]
+    assert isinstance(hands, dict)
+    for hand, obj in hands.items():
+        atoms.add(holding(hand, obj) if obj is not None else hand_empty(hand))
+    objects = data["objects"]
+    assert isinstance(objects, dict)
+    atoms.update(object_at(obj, site) for obj, site in objects.items())
+    free = data["free_slots"]
+    assert isinstance(free, list)
+    atoms.update(site_free(s) for s in HANDOVER_SLOTS if s in free)
+    return WorldState(frozenset(atoms))
+
+
 def context_json(request: PlanRequest) -> dict[str, object]:
     gates = sorted({g for r in request.requirements for g in r.gated_by})
     context: dict[str, object] = {
         "trigger": request.trigger,
-        "state": request.start_state.to_json(),
+        "state": planning_state_json(request.start_state, request.requirements),
         "retained": retained_json(request.retained),
         "requirements": [r.to_json() for r in request.requirements],
     }
@@ -120,6 +172,14 @@ def build_messages(request: PlanRequest) -> list[dict[str, str]]:
         {"role": "system", "content": system_prompt(request.skills)},
         {"role": "user", "content": _dumps(context_json(request))},
     ]
+
+
+def rejection_message(error: Exception) -> dict[str, str]:
+    """The user message that returns a rejected plan's validation error to the planner."""
+    return {
+        "role": "user",
+        "content": f"Your plan was rejected: {error}. Reply with the corrected JSON only.",
+    }
 
 
 def plan_json(tasks: tuple[PlannedTask, ...], blocked: str | None = None) -> str:

@@ -100,7 +100,7 @@ class ReactiveAgent:
             self.procedure,
             memory,
             HumanTrack(),
-            horizon(self.procedure, memory, obs.time, self.config.lookahead_stages),
+            horizon(self.procedure, memory, obs.time, self.config.anticipation_stages),
         )
         relevant = (
             status != dict(state.status)

@@ -37,7 +37,7 @@ class RandomizationConfig:
         light_direction_jitter: per-component noise added to the lights' direction vectors.
         table_xy_jitter: max table shift along x and y, m.
         table_yaw_jitter: max table turn, rad.
-        surgeon_height: range of the surgeon's height shift, m.
+        surgeon_height: range of the surgeon's stature change (limb lengths scale, feet on the floor), m.
         surgeon_arm_jitter: max change of each working-posture arm angle, rad.
         camera_pos_jitter: max global-camera shift along each axis, m.
         camera_rot_jitter: max global-camera rotation, rad.

@@ -92,7 +92,8 @@ class SurgeonConfig:
         facing: heading of the surgeon frame's +x, rad; ``None`` faces the table.
         handover_turn: body turn (rad, + counter-clockwise) the surgeon makes to face the robot
             during a handover; the handover zone is in front of the turned body.
-        height_offset: stature change applied as a vertical shift of the whole body, m.
+        height_offset: stature change, m: every length of the body (legs, torso, arms; not the hands
+            or limb radii) scales by (STATURE + height_offset) / STATURE, feet on the floor.
         table_gap: distance from the table edge to the surgeon's centre when ``position`` is None, m.
         omega_margin: margin of Ω_op around the operating table's footprint, m.
         omega_radius: radius of Ω_op's disc around the surgeon, m.
@@ -114,7 +115,9 @@ class SurgeonConfig:
 
     def __post_init__(self) -> None:
         if not -0.3 <= self.height_offset <= 0.3:
-            raise ConfigError("surgeon.height_offset", self.height_offset, "a shift in [-0.3, 0.3] m")
+            raise ConfigError(
+                "surgeon.height_offset", self.height_offset, "a stature change in [-0.3, 0.3] m"
+            )
         if self.omega_radius <= 0.0 or self.omega_margin < 0.0:
             raise ConfigError("surgeon.omega_radius", self.omega_radius, "> 0 (and omega_margin >= 0)")
 
@@ -144,6 +147,19 @@ class SurgeonDims:
     forearm: float = 0.27
     arm_radius: float = 0.045
     hand_half: tuple[float, float, float] = (0.012, 0.045, 0.05)  # palm thickness, width, length
+
+    def scaled(self, stature_change: float) -> SurgeonDims:
+        """These dimensions for a body ``stature_change`` m taller: lengths scale, radii and hands do not."""
+        k = (STATURE + stature_change) / STATURE
+        return replace(
+            self, leg_length=self.leg_length * k, hip_half_width=self.hip_half_width * k,
+            torso_length=self.torso_length * k, shoulder_height=self.shoulder_height * k,
+            shoulder_half_width=self.shoulder_half_width * k, upper_arm=self.upper_arm * k,
+            forearm=self.forearm * k,
+        )  # fmt: skip
+
+
+STATURE = 1.78  # m, of the nominal :class:`SurgeonDims`
 
 
 SCRUBS_RGBA = (0.25, 0.5, 0.55, 1.0)
@@ -177,9 +193,11 @@ def forward_kinematics(
     pose: SurgeonPose, xy: np.ndarray, facing: float, dims: SurgeonDims, height_offset: float = 0.0
 ) -> dict[str, SegmentPose]:
     """World pose of every segment's frame; a limb segment's frame sits at its proximal joint with
-    the segment along its local -z axis."""
+    the segment along its local -z axis. ``height_offset``: stature change (m, see
+    :meth:`SurgeonDims.scaled`); the feet stay on the floor."""
+    dims = dims.scaled(height_offset) if height_offset else dims
     base_rot = _rot_z(facing + pose.body_yaw)
-    base = np.array([xy[0], xy[1], height_offset])
+    base = np.array([xy[0], xy[1], 0.0])
     out = {
         "legs": SegmentPose(base, base_rot),
         "torso": SegmentPose(base + base_rot @ [0.0, 0.0, dims.leg_length], base_rot),
@@ -423,21 +441,49 @@ class Surgeon:
         self.model = model
         self.info = info
         self.cfg = cfg
-        self.set_placement(table, cfg.height_offset)
         self._mocap = np.array([model.body_mocapid[model.body(b).id] for b in info.bodies])
+        # Geoms whose segment stretches with stature (all but the hands) and their compiled nominal shape.
+        bodies = [model.body(b).id for b in info.bodies if not b.endswith("hand")]
+        self._stretch = np.flatnonzero(np.isin(model.geom_bodyid, bodies))
+        self._on_legs = model.geom_bodyid[self._stretch] == model.body(info.bodies[0]).id  # "legs" first
+        self._nominal = {
+            "pos": model.geom_pos[self._stretch].copy(), "size": model.geom_size[self._stretch].copy(),
+            "rbound": model.geom_rbound[self._stretch].copy(), "aabb": model.geom_aabb[self._stretch].copy(),
+        }  # fmt: skip
+        self.set_placement(table, cfg.height_offset)
         self._geom_ids = np.array([model.geom(g).id for g in info.geoms])
         self._hand_geom_ids = {
             s: np.array([model.geom(g).id for g in gs]) for s, gs in info.hand_geoms.items()
         }
 
     def set_placement(self, table: TableConfig, height_offset: float) -> None:
-        """Re-derive where the surgeon stands (after the table moved) and their height shift."""
+        """Re-derive where the surgeon stands (after the table moved) and their stature change (m):
+        the body's capsules are stretched in the compiled model (no recompilation)."""
         self.table = table
         self.xy, self.facing = self.cfg.resolve(table)
         self.height_offset = height_offset
+        self.dims = self.cfg.dims.scaled(height_offset)
+        self._stretch_geoms((STATURE + height_offset) / STATURE)  # compiled at the nominal dimensions
+
+    def _stretch_geoms(self, k: float) -> None:
+        """Scale the segment geoms' offsets and capsule lengths by ``k`` from the compiled shape."""
+        m, nominal, ids = self.model, self._nominal, self._stretch
+        capsule = m.geom_type[ids] == mujoco.mjtGeom.mjGEOM_CAPSULE
+        size = nominal["size"].copy()
+        size[capsule, 1] *= k  # half length; radii unchanged
+        pos = nominal["pos"] * k
+        # Legs stretch upward from their lower end, so the feet stay on the floor.
+        legs = self._on_legs
+        pos[legs, 2] = nominal["pos"][legs, 2] - nominal["size"][legs, 1] + size[legs, 1]
+        m.geom_pos[ids] = pos
+        m.geom_size[ids] = size
+        m.geom_rbound[ids] = np.where(capsule, size[:, 0] + size[:, 1], nominal["rbound"])
+        aabb = nominal["aabb"].copy()  # geom frame: centre (3), half extents (3); a capsule lies along z
+        aabb[capsule, 5] = size[capsule, 0] + size[capsule, 1]
+        m.geom_aabb[ids] = aabb
 
     def segment_poses(self, pose: SurgeonPose) -> dict[str, SegmentPose]:
-        return forward_kinematics(pose, self.xy, self.facing, self.cfg.dims, self.height_offset)
+        return forward_kinematics(pose, self.xy, self.facing, self.dims)
 
     def apply(self, data: mujoco.MjData, pose: SurgeonPose) -> None:
         """Move the mocap segments to ``pose`` (takes effect at the next mj_forward/mj_step)."""
@@ -451,7 +497,7 @@ class Surgeon:
     def palm_pose(self, pose: SurgeonPose, side: str = "right") -> tuple[np.ndarray, np.ndarray]:
         """World position (m) of the palm surface centre and the palm normal (unit) for ``pose``."""
         hand = self.segment_poses(pose)[f"{side}_hand"]
-        return hand.pos + hand.rot @ _palm_center_local(self.cfg.dims), hand.rot[:, 0].copy()
+        return hand.pos + hand.rot @ _palm_center_local(self.dims), hand.rot[:, 0].copy()
 
     def hand_poses(self, data: mujoco.MjData) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """Current (position m, quaternion wxyz) of both palm sites, from ``data``."""

@@ -1,10 +1,11 @@
 """Joint-space PD for the G1's stock torque motors, computed in numpy each physics step.
 
 The stock model has 29 torque motors (``ctrl`` in N m, clipped to their ``ctrlrange``); the hands
-have their own position servos. Rather than change the robot model, the environment turns joint
-position targets into torques here: tau = kp (q* - q) - kd dq, vectorised over the 29 joints. The
-scene gravity-compensates the robot's bodies, so kp only has to resist inertia and contacts and the
-arm tracks its targets closely without steady-state error. Gains are per joint group, in N m/rad and
+have their own position servos. Rather than change the robot model, the fixed-base controller
+(:mod:`roboassist_vla.control.fixed_base_controller`) turns joint position targets into torques
+here: tau = kp (q* - q) - kd dq, vectorised over the 29 joints. The per-skill task scenes
+gravity-compensate the robot's bodies, so kp only has to resist inertia and contacts and the arm
+tracks its targets closely without steady-state error. Gains are per joint group, in N m/rad and
 N m s/rad, in the range of the real G1's arm and leg controllers.
 """
 

@@ -1,0 +1,98 @@
+"""Scripted-expert benchmark: success rate of the place and handover experts.
+
+Run: ``.venv/bin/python bench/place_handover.py [--episodes 50] [--tasks place,handover]
+[--classes gauze,bottle] [--workers 2] [--no-finish]`` (CPU only, state observations, no rendering).
+
+Per task and held object class: successes over seeded episodes (seeds 0..N-1) with the 95% Wilson
+interval, as the env reports them (its predicate held at some step, which terminates the episode);
+then the stricter ``at end``: the episode is run on until the expert has retracted and waited, and
+the predicate must still hold (the released object stayed put). Also the start kind (closed grasp or
+open palm, :mod:`roboassist_vla.envs.in_hand`), the mean control steps to success (30 fps), wall ms
+per control step and, for failures, the expert's phase and the last check record's failing fields.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+from collections import Counter
+from concurrent.futures import ProcessPoolExecutor
+
+import roboassist_vla.sim  # noqa: F401  (MUJOCO_GL before mujoco is imported)
+from roboassist_vla.data.experts import HandoverExpert, PlaceExpert, RolloutResult, run_expert_episode
+from roboassist_vla.envs.in_hand import IN_HAND_CLASSES, start_kind
+from roboassist_vla.envs.registration import EPISODE_STEPS
+from roboassist_vla.envs.tasks import HandoverEnv, PlaceEnv
+from roboassist_vla.eval.statistics import wilson_interval
+
+TASKS = {"place": (PlaceEnv, PlaceExpert), "handover": (HandoverEnv, HandoverExpert)}
+
+
+def _run_chunk(args: tuple[str, str, list[int], bool]) -> list[RolloutResult]:
+    task, name, seeds, finish = args
+    env_cls, expert_cls = TASKS[task]
+    env = env_cls(name, obs_type="state")
+    expert = expert_cls(env)
+    try:
+        return [run_expert_episode(env, expert, s, EPISODE_STEPS[task], finish=finish) for s in seeds]
+    finally:
+        env.close()
+
+
+def bench(
+    task: str, name: str, episodes: int, pool: ProcessPoolExecutor, workers: int
+) -> list[RolloutResult]:
+    seeds = list(range(episodes))
+    chunks = [(task, name, seeds[i::workers]) for i in range(workers) if seeds[i::workers]]
+    results = [r for chunk in pool.map(_run_chunk, chunks) for r in chunk]
+    return sorted(results, key=lambda r: r.seed)
+
+
+def report(task: str, name: str, results: list[RolloutResult], wall: float, finish: bool) -> str:
+    n = len(results)
+    ok, end = sum(r.success for r in results), sum(r.success_at_end for r in results)
+    won = [r for r in results if r.success] or results
+    steps = sum(r.steps for r in won) / len(won)
+    ms = sum(r.ms_per_step * r.steps for r in results) / sum(r.steps for r in results)
+    failed = [r for r in results if not r.success]
+    where = Counter(r.phase for r in failed)
+    why = Counter(k for r in failed for k, v in r.check.items() if v is False and k != "success")
+    fail = ", ".join(f"{p}: {c}" for p, c in where.most_common()) or "-"
+    false = ", ".join(f"{k}: {c}" for k, c in why.most_common()) or "-"
+    return (
+        f"{task:9s} {name:20s} {start_kind(name):6s} {ok:3d}/{n:<3d} {wilson_interval(ok, n)!s:26s} "
+        + (f"at end {end:3d}/{n:<3d} {wilson_interval(end, n)!s:26s} " if finish else "at end -  ")
+        + f"len {steps:5.1f}  {ms:5.1f} ms/step  "
+        f"wall {wall:5.1f} s  failures end in [{fail}], false: [{false}]"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--episodes", type=int, default=50)
+    parser.add_argument("--tasks", default=",".join(TASKS))
+    parser.add_argument("--classes", default=",".join(IN_HAND_CLASSES))
+    parser.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
+    parser.add_argument("--no-finish", dest="finish", action="store_false",
+                        help="stop each episode at success (no 'at end' check)")  # fmt: skip
+    args = parser.parse_args()
+    tasks = [t.strip() for t in args.tasks.split(",") if t.strip()]
+    for t in tasks:
+        if t not in TASKS:
+            parser.error(f"--tasks: unknown task {t!r}, expected some of {list(TASKS)}")
+    names = [c.strip() for c in args.classes.split(",") if c.strip()]
+    print(f"place/handover experts, {args.episodes} seeded episodes per task and class, {args.workers} "
+          f"worker(s), {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs")  # fmt: skip
+    print(f"{'task':9s} {'class':20s} {'start':6s} {'succ':7s} {'rate [95% Wilson]':26s}")
+    with ProcessPoolExecutor(args.workers) as pool:
+        for task in tasks:
+            for name in names:
+                start = time.perf_counter()
+                results = bench(task, name, args.episodes, pool, args.workers, args.finish)
+                print(report(task, name, results, time.perf_counter() - start, args.finish), flush=True)
+
+
+if __name__ == "__main__":
+    main()

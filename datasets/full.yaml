@@ -1,0 +1,19 @@
+# The training corpus of the per-skill expert policies: scripted demonstrations of every skill, full
+# episodes (each task's own length cap), successes only, 96x96 frames from the three cameras.
+# Seeds are disjoint per dataset entry, so no two demonstrations of a dataset share a seed.
+#   roboassist build-corpus --recipe=datasets/full.yaml --root=outputs/datasets/full
+# (resumable: the same command with --resume=true continues an interrupted build)
+description: training corpus - 200 scripted attempts per grasp class, 300 place, 300 handover
+defaults:
+  source: scripted
+  fps: 30
+  cameras: [global, head, wrist]
+  width: 96
+  height: 96
+  keep_failures: false
+datasets:
+  - {skill: grasp, objects: all, episodes: 200, seed: 0}
+  - {skill: place, object: gauze, episodes: 150, seed: 0}
+  - {skill: place, object: syringe, episodes: 150, seed: 10000}
+  - {skill: handover, object: gauze, episodes: 150, seed: 0}
+  - {skill: handover, object: syringe, episodes: 150, seed: 10000}

@@ -1,0 +1,241 @@
+"""Source demonstrations for augmentation: read back from a recorded dataset, replayed in the sim with
+their seed (privileged state), and split into object-centric segments.
+
+A source episode is what ``roboassist record`` saved: the seed in ``meta/roboassist_episodes.jsonl``
+and the applied ``action`` per frame. Replaying the actions from ``env.reset(seed=seed)`` reproduces
+the episode, so everything the recording did not store is recovered from the replay:
+
+- the **commanded palm pose** of every step: the palm site's pose (robot frame) at the joint targets
+  of the step's action (forward kinematics of the command, not the lagging measured pose, so a
+  re-targeted command keeps the source's tracking lag);
+- the skill's **reference frame** (robot frame) at the episode's start: the target object for grasp
+  (position and yaw, the yaw reduced by the grasp style's symmetry period), the handover table's
+  target area for place, the handover zone (the surgeon's receiving palm) for handover;
+- the **contact event**: the first step at which the object touches what the skill is about (the
+  hand for grasp, the table top for place, the surgeon's hand for handover).
+
+Segments: from the first step whose commanded palm is within ``segment_radius`` of its pose at the
+contact event onwards (the pre-grasp / final approach, the contact and everything after it) the
+demonstration is **object-relative**; the steps before it are the **free-space approach**, which
+augmentation replaces by a transit. Lengths in metres; "robot frame" is the pelvis frame.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from roboassist_vla.data.episode_log import read_episode_infos
+from roboassist_vla.data.exceptions import DataError
+
+if TYPE_CHECKING:
+    import mink
+
+    from roboassist_vla.control import ArmIK
+    from roboassist_vla.envs.base import RoboAssistEnv
+
+
+class SourceDatasetError(DataError):
+    """The augmentation source is not usable; the message names ``augment.source_root``."""
+
+    def __init__(self, root: Path, reason: str) -> None:
+        self.root = root
+        super().__init__(f"augment.source_root={str(root)!r}: {reason}")
+
+
+@dataclass(frozen=True)
+class SourceEpisode:
+    """One saved episode: its index in the source dataset, seed, object class and applied actions
+    (steps x action dim, the env's layout)."""
+
+    index: int
+    seed: int
+    object: str | None
+    actions: np.ndarray
+
+
+@dataclass(frozen=True)
+class SegmentedDemo:
+    """A source episode reconstructed in the sim and split into segments.
+
+    Attributes:
+        source: the saved episode.
+        frame: the skill's reference frame at the episode's start, robot frame.
+        palm: commanded palm pose of every step, robot frame (one per action).
+        hand: the hand servo targets of every step, rad (steps x 6), copied from the actions.
+        relative_start: first step of the object-relative segment (0: no free-space approach).
+        event: the contact event's step.
+    """
+
+    source: SourceEpisode
+    frame: mink.SE3
+    palm: tuple[mink.SE3, ...]
+    hand: np.ndarray
+    relative_start: int
+    event: int
+
+    def palm_in_frame(self, step: int) -> mink.SE3:
+        """The commanded palm pose of ``step`` in the reference frame."""
+        return self.frame.inverse() @ self.palm[step]
+
+
+# ----------------------------------------------------------------------------------------- loading
+def source_records(root: Path, skill: str) -> list[dict[str, Any]]:
+    """The sidecar records of the successful ``skill`` episodes of the dataset at ``root`` (the folder
+    holding ``meta/``).
+
+    Raises:
+        SourceDatasetError: ``root`` is not a recorded dataset, or holds no successful ``skill``
+            episode (one line naming ``augment.source_root``).
+    """
+    root = Path(root)
+    info_path = root / "meta" / "info.json"
+    if not info_path.is_file():
+        raise SourceDatasetError(root, "not a dataset written by `roboassist record` (no meta/info.json)")
+    try:
+        total = int(json.loads(info_path.read_text()).get("total_episodes", 0))
+    except (json.JSONDecodeError, ValueError, AttributeError):
+        raise SourceDatasetError(root, "meta/info.json is not LeRobot dataset metadata") from None
+    records = [r for r in read_episode_infos(root, total) if r.get("success")]
+    skills = {r.get("extra", {}).get("skill") for r in records}
+    records = [r for r in records if r.get("extra", {}).get("skill") == skill]
+    if not records:
+        held = ", ".join(sorted(str(s) for s in skills)) or "none"
+        raise SourceDatasetError(root, f"holds no successful {skill!r} episode (skills held: {held})")
+    return records
+
+
+def load_source_episodes(root: Path, skill: str) -> list[SourceEpisode]:
+    """The successful ``skill`` episodes of the dataset at ``root``, with their actions (raises as
+    :func:`source_records`)."""
+    records = source_records(root, skill)
+    actions = _episode_actions(Path(root))
+    return [
+        SourceEpisode(int(r["episode_index"]), int(r["seed"]), r.get("object"), actions[r["episode_index"]])
+        for r in records
+        if r["episode_index"] in actions
+    ]
+
+
+def _episode_actions(root: Path) -> dict[int, np.ndarray]:
+    """Episode index -> its actions (frames in order), read with stock LeRobot."""
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    try:
+        dataset = LeRobotDataset("roboassist/augmentation_source", root=root)
+    except Exception as err:  # a folder with a sidecar but broken LeRobot files
+        raise SourceDatasetError(root, f"LeRobot cannot open it ({type(err).__name__})") from None
+    table = dataset.hf_dataset.with_format("numpy")
+    episode, frame = np.asarray(table["episode_index"]), np.asarray(table["frame_index"])
+    action = np.stack(table["action"]).astype(np.float32)
+    order = np.lexsort((frame, episode))
+    episode, action = episode[order], action[order]
+    return {int(e): action[episode == e] for e in np.unique(episode)}
+
+
+# ------------------------------------------------------------------------------------------ frames
+def _yaw(rotation: mink.SO3) -> float:
+    m = rotation.as_matrix()
+    return math.atan2(m[1, 0], m[0, 0])
+
+
+def _yaw_frame(position: np.ndarray, yaw: float) -> mink.SE3:
+    """A gravity-aligned frame: ``position`` (m) and a turn of ``yaw`` (rad) about z."""
+    import mink
+
+    return mink.SE3.from_rotation_and_translation(mink.SO3.from_z_radians(yaw), np.asarray(position, float))
+
+
+def reference_frame(env: RoboAssistEnv, skill: str) -> mink.SE3:
+    """The skill's reference frame in the robot frame, from the env's privileged state now
+    (see the module docstring). Every frame is gravity-aligned (a yaw about z)."""
+    import mink
+
+    from roboassist_vla.data.experts.grasp import GRASP_STYLES
+    from roboassist_vla.data.experts.grasp_frames import pelvis_pose
+    from roboassist_vla.sim.scene.tables import HANDOVER_TABLE
+
+    m, d = env.model, env.data
+    robot = pelvis_pose(d)
+    if skill == "grasp":
+        body, _ = env.object_ids(env.target)
+        style = GRASP_STYLES[env.target]
+        obj = robot.inverse() @ mink.SE3.from_rotation_and_translation(mink.SO3(d.xquat[body]), d.xpos[body])
+        yaw = 0.0  # a class grasped the same way at every yaw (a bottle): the robot's heading
+        if style.follow_yaw:  # the same grasp fits every symmetric turn: the one nearest the robot's heading
+            period = style.yaw_period
+            yaw = (_yaw(obj.rotation()) + period / 2.0) % period - period / 2.0
+        return _yaw_frame(obj.translation(), yaw)  # already in the robot frame
+    if skill == "place":
+        area = env.target_area()
+        top = m.geom(env.scene.tables[HANDOVER_TABLE].top_geom).id
+        world = _yaw_frame(np.r_[area.center[:2], d.geom_xpos[top][2] + m.geom_size[top][2]], area.yaw)
+    elif skill == "handover":
+        world = _yaw_frame(np.asarray(env.zone.center), env.zone.yaw)
+    else:
+        raise ValueError(f"skill={skill!r}: no reference frame")
+    return robot.inverse() @ world
+
+
+def contact_event(env: RoboAssistEnv, skill: str) -> bool:
+    """Whether the skill's contact event holds now (privileged contact state)."""
+    from roboassist_vla.sim.scene.contacts import touching
+    from roboassist_vla.sim.scene.tables import HANDOVER_TABLE
+
+    if skill == "grasp":
+        _, geoms = env.object_ids(env.target)
+        return touching(env.data, geoms, env.hand_geoms())
+    _, geoms = env.object_ids(env.held)
+    if skill == "place":
+        top = env.model.geom(env.scene.tables[HANDOVER_TABLE].top_geom).id
+        return touching(env.data, geoms, np.array([top]))
+    return touching(env.data, geoms, env.surgeon_hand_geoms["right"])
+
+
+def commanded_palm(env: RoboAssistEnv, ik: ArmIK, arm_targets: np.ndarray) -> mink.SE3:
+    """The primary palm's pose (robot frame) with the arm at ``arm_targets`` (rad, layout order)."""
+    qpos = env.data.qpos.copy()
+    qpos[arm_qpos_addresses(env)] = arm_targets
+    return ik.palm_pose(qpos, env.layout.primary_side)
+
+
+def arm_qpos_addresses(env: RoboAssistEnv) -> np.ndarray:
+    """``qpos`` addresses of the primary arm's 7 joints, in the action's order."""
+    m = env.model
+    return np.array([m.jnt_qposadr[m.joint(j).id] for j in env.layout.arm_joints()])
+
+
+# ------------------------------------------------------------------------------------ segmentation
+class UnusableSourceError(DataError):
+    """A source episode's replay does not reproduce what it needs (its contact event)."""
+
+
+def segment_demo(
+    env: RoboAssistEnv, ik: ArmIK, skill: str, source: SourceEpisode, segment_radius: float
+) -> SegmentedDemo:
+    """Replay ``source`` in ``env`` (a state-only env of the source's task) and segment it.
+
+    Raises:
+        UnusableSourceError: the replay never reaches the contact event.
+    """
+    if len(env.layout.sides) != 1:
+        raise ValueError("augmentation drives one arm: the per-skill tasks' layout")
+    env.reset(seed=source.seed)
+    frame = reference_frame(env, skill)
+    palm, event = [], None
+    for step, action in enumerate(source.actions):
+        palm.append(commanded_palm(env, ik, action[:7]))
+        env.step(action)
+        if event is None and contact_event(env, skill):
+            event = step
+    if event is None:
+        raise UnusableSourceError(f"source episode {source.index} (seed {source.seed}): no contact event")
+    at_event = palm[event].translation()
+    far = [k for k in range(event + 1) if np.linalg.norm(palm[k].translation() - at_event) > segment_radius]
+    start = far[-1] + 1 if far else 0
+    return SegmentedDemo(source, frame, tuple(palm), source.actions[:, 7:13].copy(), start, event)

@@ -1,0 +1,259 @@
+"""The whole-workflow environment: the deployment world.
+
+The whole operating room with the surgeon running a procedure of ``procedures.yaml`` (the same file
+the planner reads); the robot starts at the sterile table and must walk between the tables.
+
+Base, two modes (``base``):
+
+- ``"walking"`` (default; deployment and evaluation): a free-floating G1 balanced and walked by the
+  RL locomotion policy through the :class:`~roboassist_vla.control.WholeBodyController`; the
+  action's base velocity is the controller's nominal command and passes its ``regulate`` hook
+  (where L1's α(d) plugs in). Physics at 2 ms; the 50 Hz policy ticks run inside each control
+  period (1 or 2 ticks per 30 fps step, ``time`` is the simulation's clock). A fall ends the episode
+  (``terminated``, ``info["fell"]``).
+- ``"kinematic"``: the pelvis is a mocap body moved along the commanded velocity each control step,
+  legs held: no balance, no policy, walks through tables. For fast tests and data collection only.
+
+Action: the per-skill layout (arm joint targets, hand servo targets; :mod:`roboassist_vla.envs.layout`)
+followed by the base velocity (vx, vy m/s in the base frame, wz rad/s). ``observation.state`` ends
+with the base pose (x, y m, yaw rad).
+
+Success (:func:`~roboassist_vla.envs.predicates.workflow_check`): every assistance need of the
+procedure delivered in its mode (handover: in the surgeon's hand inside the handover zone and
+released; place: at rest on the handover table and released) in the required order, with no
+unplanned delivery. ``info["deliveries"]`` lists them as they happen.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+from typing import Any, Literal, get_args
+
+import mujoco
+import numpy as np
+import yaml
+
+from roboassist_vla.control import (
+    FixedBaseController,
+    RobotFell,
+    VelocityCommand,
+    VelocityRegulator,
+    WholeBodyController,
+)
+from roboassist_vla.control.whole_body_controller import pass_through
+from roboassist_vla.envs.base import RoboAssistEnv
+from roboassist_vla.envs.predicates import (
+    Delivery,
+    WorkflowCheck,
+    handover_check,
+    omega_violation,
+    place_check,
+    workflow_check,
+)
+from roboassist_vla.sim.exceptions import ConfigError
+from roboassist_vla.sim.scene.operating_room import OperatingRoomConfig, Station, set_base_pose, table_station
+from roboassist_vla.sim.scene.randomization import EpisodeSample
+from roboassist_vla.sim.scene.regions import OrientedBox
+from roboassist_vla.sim.scene.surgeon import SurgeonScript, workflow_script, working_script
+from roboassist_vla.sim.scene.tables import HANDOVER_TABLE, STERILE_TABLE
+
+PROCEDURES_YAML = Path(__file__).resolve().parents[1] / "planner" / "workflows" / "procedures.yaml"
+WorkflowBase = Literal["walking", "kinematic"]
+WALKING_TIMESTEP = 0.002  # s: the locomotion policy's 20 ms tick is 10 physics steps
+WALKING_STATION_GAP_M = 0.35  # pelvis to table edge of the walking robot's stations
+
+
+def load_procedures(path: Path = PROCEDURES_YAML) -> dict[str, dict]:
+    """Procedures of the workflow YAML by id; empty when the file is absent."""
+    if not path.exists():
+        return {}
+    with path.open() as f:
+        doc = yaml.safe_load(f)
+    return {p["id"]: p for p in doc.get("procedures", [])}
+
+
+def procedure_needs(procedure: dict) -> tuple[tuple[str, str], ...]:
+    """(object, mode) of every assistance need of ``procedure``, in the required delivery order."""
+    return tuple(
+        (n["object"], n.get("mode", "handover")) for s in procedure["stages"] for n in s.get("needs", [])
+    )
+
+
+class WorkflowEnv(RoboAssistEnv):
+    """The deployment world: whole scene, surgeon running ``procedure``, walking (or kinematic) base.
+
+    Args:
+        procedure: a procedure id of ``procedures.yaml`` (default: the first).
+        base: ``"walking"`` or ``"kinematic"`` (see the module docstring).
+        regulate: the walking controller's ``v_cmd = regulate(v_nom, state)`` hook (L1).
+        **kwargs: :class:`~roboassist_vla.envs.base.RoboAssistEnv`'s arguments.
+    """
+
+    task = "workflow"
+    base_command = True
+
+    def __init__(
+        self,
+        procedure: str | None = None,
+        base: WorkflowBase = "walking",
+        regulate: VelocityRegulator = pass_through,
+        **kwargs: Any,
+    ) -> None:
+        self.procedures = load_procedures()
+        if procedure is not None and procedure not in self.procedures:
+            raise ConfigError("env.procedure", procedure, f"one of {list(self.procedures)}")
+        if base not in get_args(WorkflowBase):
+            raise ConfigError("env.base", base, f"one of {list(get_args(WorkflowBase))}")
+        self.procedure = procedure or next(iter(self.procedures), None)
+        self.base = base
+        self._regulate = regulate
+        given = kwargs.pop("scene", None)
+        walking = base == "walking"
+        scene = given or OperatingRoomConfig()
+        scene = replace(scene, robot=replace(scene.robot, floating_base=walking))
+        if walking and given is None:
+            scene = replace(scene, timestep=WALKING_TIMESTEP)
+        super().__init__(scene=scene, **kwargs)
+        self.task_description = f"Assist the surgeon through the {self.procedure or 'procedure'}."
+        self.needs = procedure_needs(self.procedures[self.procedure]) if self.procedure else ()
+        self.deliveries: list[Delivery] = []
+        self.fell = False
+        self._pending_steps = 0
+        self._violated = False
+        self._staged_at_start: set[str] = set()
+        self._held_steps: dict[str, int] = {}  # per object: steps in the surgeon's hand so far
+
+    # --------------------------------------------------------------------------- robot and base
+    def _make_controller(self) -> FixedBaseController | WholeBodyController:
+        if self.base == "kinematic":
+            return super()._make_controller()
+        return WholeBodyController(self.model, self.scene.robot, regulate=self._regulate)
+
+    def _place_robot(self, station: Station) -> None:
+        if not isinstance(self.controller, WholeBodyController):
+            super()._place_robot(station)
+            return
+        m, d = self.model, self.data
+        self.controller.reset(d)  # standing on the floor at rest (resets ``data``)
+        adr = m.jnt_qposadr[m.body("pelvis").jntadr[0]]
+        d.qpos[adr : adr + 2] = (station.x, station.y)
+        d.qpos[adr + 3 : adr + 7] = (math.cos(station.yaw / 2), 0.0, 0.0, math.sin(station.yaw / 2))
+        mujoco.mj_forward(m, d)
+        self._pending_steps = 0
+        self.fell = False
+
+    def base_pose(self) -> np.ndarray:
+        """(x m, y m, yaw rad) of the pelvis."""
+        if isinstance(self.controller, WholeBodyController):
+            state = self.controller.base_state(self.data)
+            return np.array([state.x, state.y, state.yaw])
+        return super().base_pose()
+
+    def _station(self, sample: EpisodeSample) -> Station:
+        gap = self.scene.config.station_distance
+        if self.base == "walking":
+            # Standing with its arms down, the G1's fingertips reach over a table edge closer than
+            # this and hit the top (measured at 0.2 m: pushed 0.9 m back within 1 s).
+            gap = max(gap, WALKING_STATION_GAP_M)
+        return table_station(self.scene.tables[STERILE_TABLE].config, gap)
+
+    def _surgeon_script(self, sample: EpisodeSample, rng: np.random.Generator) -> SurgeonScript:
+        if self.procedure is None:
+            return working_script(base=sample.surgeon_working)
+        return workflow_script(
+            self.procedures[self.procedure], rng, self.scene.config.surgeon.handover_turn,
+            base=sample.surgeon_working,
+        )  # fmt: skip
+
+    # ------------------------------------------------------------------------------------ step
+    def _apply_action(self, action: np.ndarray) -> None:
+        vx, vy, wz = (float(v) for v in action[-3:])
+        command = self.command(action[:-3])
+        if isinstance(self.controller, WholeBodyController):
+            self._command = replace(command, base_velocity=VelocityCommand(vx, vy, wz))
+            return
+        self._command = command
+        x, y, yaw = self.base_pose()
+        c, s = math.cos(yaw), math.sin(yaw)
+        dt = self.control_dt
+        self.station = Station(x + dt * (c * vx - s * vy), y + dt * (s * vx + c * vy), yaw + dt * wz)
+        set_base_pose(self.model, self.data, self.station)
+
+    def _simulate(self, n_steps: int) -> None:
+        if not isinstance(self.controller, WholeBodyController):
+            super()._simulate(n_steps)
+            return
+        # Whole 50 Hz policy ticks only; the remainder carries over to the next control period.
+        decimation = self.controller.policy.decimation
+        self._pending_steps += n_steps
+        while self._pending_steps >= decimation and not self.fell:
+            try:
+                self.controller.step(self.data, self._command)
+            except RobotFell:
+                self.fell = True
+            self._pending_steps -= decimation
+        self.time = float(self.data.time)
+
+    def step(self, action: np.ndarray):
+        if self.fell:
+            raise ConfigError(
+                "env.step", "after a fall", "reset() first: the episode ended with the robot down"
+            )
+        obs, reward, terminated, truncated, info = super().step(action)
+        info["fell"] = self.fell
+        return obs, reward, terminated or self.fell, truncated, info
+
+    def _state(self) -> np.ndarray:
+        return np.concatenate([super()._state(), self.base_pose()]).astype(np.float32)
+
+    # ---------------------------------------------------------------------------- success
+    def _after_reset(self, sample: EpisodeSample) -> None:
+        self.deliveries = []
+        self._violated = False
+        self._held_steps = {}
+        super()._after_reset(sample)
+        # An object that starts staged on the handover table was not delivered there by the robot.
+        self._staged_at_start = {n for n in self.scene.objects if self._delivered_mode(n) == "place"}
+
+    def _after_step(self) -> None:
+        self._violated |= omega_violation(self.omega, self.zone, self.data.xpos[self._robot_bodies])
+        done = {d.object for d in self.deliveries} | self._staged_at_start
+        for name in self.scene.objects:
+            if name in done:
+                continue
+            mode = self._delivered_mode(name)
+            if mode is not None:
+                self.deliveries.append(Delivery(name, mode, self.time))
+
+    def _delivered_mode(self, name: str) -> str | None:
+        body, geoms = self.object_ids(name)
+        hands = np.concatenate([self.hand_geoms("left"), self.hand_geoms("right")])
+        surgeon_hand, surgeon = self.surgeon_hand_geoms["right"], self.surgeon_geoms
+        # Ω_op history does not decide a delivery here: the workflow reports it separately.
+        held = self._held_steps.get(name, 0)
+        check = handover_check(self.data, body, geoms, hands, surgeon_hand, surgeon, self.zone, False, held)
+        self._held_steps[name] = check.held_steps
+        if check.success:
+            return "handover"
+        top = self.model.geom(self.scene.tables[HANDOVER_TABLE].top_geom).id
+        if place_check(self.model, self.data, body, geoms, hands, top, self._handover_table_top()).success:
+            return "place"
+        return None
+
+    def _handover_table_top(self) -> OrientedBox:
+        assert self.sample is not None
+        table = self.sample.tables[HANDOVER_TABLE]
+        return OrientedBox(np.asarray(table.center, float), table.half_extents, table.yaw)
+
+    def _check(self) -> WorkflowCheck | None:
+        if not self.needs:
+            return None
+        return workflow_check(self.needs, self.deliveries)
+
+    def _info(self) -> dict[str, Any]:
+        info = super()._info()
+        info["deliveries"] = [(d.object, d.mode, d.time) for d in getattr(self, "deliveries", [])]
+        info["omega_violation"] = getattr(self, "_violated", False)
+        return info

@@ -1,0 +1,13 @@
+"""The learned L2 interaction monitor's model: a tiny CNN on the global + wrist camera frames.
+
+* :mod:`.frames` — render the cameras of a running env into :class:`~roboassist_vla.safety.Frames`
+  and judge them with any L2 backend (the glue a camera-based monitor needs in the sim loop);
+* :mod:`.dataset` — seeded handover episodes with randomised surgeon motions, frames labelled by the
+  geometric monitor (the ground truth);
+* :mod:`.model` — the CNN and its input encoding;
+* :mod:`.training` — deterministic training, evaluation, the weights file.
+
+Imports are per module (torch and MuJoCo load only where used).
+"""
+
+DEFAULT_CAMERAS = ("global", "right_wrist")  # the ZED 2i and the handing (primary, right) arm's wrist

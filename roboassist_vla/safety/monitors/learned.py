@@ -1,0 +1,99 @@
+"""Learned L2 backend: the project's tiny CNN on the global + wrist camera frames.
+
+The network and its weights live in :mod:`roboassist_vla.perception.interaction_classifier` (torch);
+this adapter imports them only when a :class:`LearnedMonitor` is built, so importing the safety core
+stays free of torch.
+
+Input: :class:`~roboassist_vla.safety.Frames` holding the cameras the weights were trained on (default
+``global`` and ``right_wrist``, 64×64 RGB). The model judges the current frames together with the
+previous call's (the change between them carries the velocity the geometric ground truth uses), so the
+monitor is stateful: the previous frames are used when they are older than the current ones by at
+most ``max_frame_gap_s``; otherwise (first call, a gap, time running backwards at a new episode) the
+current frames stand in for them, as in training.
+
+Answer: risk when p(risk) ≥ the threshold stored with the weights (chosen on validation seeds for a
+target risk recall); confidence = the softmax probability of the answered label; latency = wall time
+of encoding plus the forward pass (s); ``observed_at_s`` = the frames' timestamp.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from roboassist_vla.safety.exceptions import InvalidSignalError
+from roboassist_vla.safety.interaction_monitor import (
+    Assessment,
+    Frames,
+    InteractionMonitor,
+    InteractionState,
+    Label,
+)
+
+
+class LearnedMonitor(InteractionMonitor):
+    """CNN judge of camera frames; ``weights`` defaults to the committed file, ``threshold`` to its own."""
+
+    name = "learned"
+
+    def __init__(
+        self, weights: Path | None = None, threshold: float | None = None, max_frame_gap_s: float = 0.1
+    ) -> None:
+        import torch  # lazy: the safety core must not pull torch in at import
+
+        from roboassist_vla.perception.interaction_classifier.config import DEFAULT_WEIGHTS
+        from roboassist_vla.perception.interaction_classifier.model import encode
+        from roboassist_vla.perception.interaction_classifier.training import load_weights
+
+        self._torch, self._encode = torch, encode
+        self.model, self.meta = load_weights(weights or DEFAULT_WEIGHTS)
+        self.cameras: tuple[str, ...] = tuple(self.meta["cameras"])
+        self.image_shape = (int(self.meta["height"]), int(self.meta["width"]), 3)
+        self.threshold = float(self.meta["threshold"] if threshold is None else threshold)
+        if not 0.0 < self.threshold < 1.0:
+            raise InvalidSignalError("LearnedMonitor.threshold", f"{self.threshold!r} not in (0, 1)")
+        self.max_frame_gap_s = max_frame_gap_s
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the previous frames (the next call is a sequence's first)."""
+        self._last: tuple[float, np.ndarray] | None = None
+
+    def _stack(self, frames: Frames) -> np.ndarray:
+        images = []
+        for camera in self.cameras:
+            image = frames.images.get(camera)
+            if image is None:
+                raise InvalidSignalError("Frames.images", f"no {camera!r} image (needs {list(self.cameras)})")
+            if image.shape != self.image_shape:
+                raise InvalidSignalError(
+                    f"Frames.images[{camera!r}]",
+                    f"shape {image.shape}, the weights expect {self.image_shape}",
+                )
+            images.append(image)
+        return np.stack(images)
+
+    def p_risk(self, current: np.ndarray, previous: np.ndarray) -> float:
+        """p(risk) of stacked (n_cameras, H, W, 3) uint8 current and previous frames."""
+        x = self._torch.from_numpy(self._encode(current, previous, self.model.pool))[None]
+        with self._torch.inference_mode():
+            return float(self._torch.softmax(self.model(x), dim=1)[0, 1])
+
+    def assess(self, frames: Frames | None, state: InteractionState | None) -> Assessment:
+        if frames is None:
+            raise InvalidSignalError("frames", "the learned backend judges camera frames; got None")
+        start = time.perf_counter()
+        current = self._stack(frames)
+        previous = current
+        if self._last is not None and 0.0 < frames.timestamp_s - self._last[0] <= self.max_frame_gap_s:
+            previous = self._last[1]
+        self._last = (frames.timestamp_s, current)
+        p = self.p_risk(current, previous)
+        label = Label.RISK if p >= self.threshold else Label.SAFE
+        confidence = p if label is Label.RISK else 1.0 - p
+        reason = f"p(risk) = {p:.3f}, threshold {self.threshold:.2f}"
+        return Assessment(
+            label, confidence, time.perf_counter() - start, frames.timestamp_s, self.name, reason
+        )

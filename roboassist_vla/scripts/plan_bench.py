@@ -1,0 +1,154 @@
+"""`roboassist plan-bench`: the planner benchmark per scenario, as a markdown report and a plot.
+
+RoboAssist (residual), FullReplan, Reactive agent and Scripted FSM run the same seeded symbolic
+episodes of each scenario (``--scenario=all`` or one of ``roboassist_vla.planner.scenarios``)
+with one backend (``--backend.type=deterministic|llm``, ``--backend.base_url=...``), the explicit
+latency model (``--latency.*``) and, optionally, the simulated planner-error model
+(``--planner_error.p_task=0.03``; then every scenario is also run with it off). Writes
+``report.md``, ``plot.svg`` and ``results.json`` under ``--output_dir`` and prints the report.
+
+    roboassist plan-bench --scenario=request_order_later --episodes=1000 --workers=2
+    roboassist plan-bench --scenario=request_order_later --anticipation_stages=1   # a 1-stage window
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import sys
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import draccus
+
+from roboassist_vla.paths import outputs_root
+from roboassist_vla.planner.backends.config import BackendConfig
+from roboassist_vla.planner.backends.error_model import PlannerErrorModel
+from roboassist_vla.planner.latency_model import LLMLatencyModel
+
+
+@dataclass
+class PlanBenchConfig:
+    """Benchmark settings; ``latency``, ``planner_error`` and ``backend`` are shared by every method."""
+
+    #: A scenario of ``roboassist_vla.planner.scenarios`` or ``all``.
+    scenario: str = "all"
+    episodes: int = 1000
+    seed0: int = 0
+    #: Worker processes (the seeds are split between them).
+    workers: int = 2
+    #: One procedure id of the workflow file for every trial (empty ⇒ drawn per seed).
+    procedure_id: str = ""
+    #: Anticipation horizon of every planning method: stages beyond the observed one whose needs
+    #: are planned ahead from workflow knowledge; ``null`` (default) ⇒ the whole procedure, as in
+    #: the paper (see ``AgentConfig``). The Scripted FSM ignores it.
+    anticipation_stages: int | None = None
+    history_window: int = 6
+    #: Update cycles re-run on identical inputs by RoboAssist and FullReplan (0 ⇒ skip).
+    same_state_samples: int = 300
+    #: With ``planner_error.p_task > 0``, also run every scenario with the error model off.
+    errors_off_too: bool = True
+    output_dir: Path = field(default_factory=lambda: outputs_root() / "plan_bench")
+    latency: LLMLatencyModel = field(default_factory=LLMLatencyModel)
+    planner_error: PlannerErrorModel = field(default_factory=PlannerErrorModel)
+    backend: BackendConfig = field(default_factory=BackendConfig)
+    # Last on purpose: draccus 0.11 fails reading the docstring of a nested config that ends a class.
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        from roboassist_vla.planner.scenarios import SCENARIOS
+
+        if self.scenario != "all" and self.scenario not in SCENARIOS:
+            raise ValueError(f"scenario={self.scenario!r} must be 'all' or one of {list(SCENARIOS)}")
+        if self.episodes < 1:
+            raise ValueError(f"episodes={self.episodes} must be ≥ 1")
+        if not 1 <= self.workers <= 16:
+            raise ValueError(f"workers={self.workers} must be in [1, 16]")
+        if self.anticipation_stages is not None and self.anticipation_stages < 0:
+            raise ValueError(f"anticipation_stages={self.anticipation_stages} must be ≥ 0 or null")
+        if self.same_state_samples < 0:
+            raise ValueError(f"same_state_samples={self.same_state_samples} must be ≥ 0")
+
+
+def run(cfg: PlanBenchConfig, command: str) -> str:
+    """Run every requested cell, write the report files, return the markdown."""
+    from tqdm import tqdm
+
+    from roboassist_vla.eval.planner_benchmark import METHODS, BenchmarkSetup, run_scenario
+    from roboassist_vla.eval.planner_report import markdown, svg_plot
+    from roboassist_vla.planner.agent_state import AgentConfig
+    from roboassist_vla.planner.backends.config import make_backend
+    from roboassist_vla.planner.scenarios import SCENARIOS
+
+    make_backend(cfg.backend, cfg.planner_error)  # refuse a bad combination before any work
+    names = list(SCENARIOS) if cfg.scenario == "all" else [cfg.scenario]
+    error_settings = [cfg.planner_error]
+    if cfg.planner_error.enabled and cfg.errors_off_too:
+        error_settings.insert(0, PlannerErrorModel())
+    agent = AgentConfig(anticipation_stages=cfg.anticipation_stages, history_window=cfg.history_window)
+    seeds = list(range(cfg.seed0, cfg.seed0 + cfg.episodes))
+    same_samples = cfg.same_state_samples if cfg.backend.type == "deterministic" else 0
+    cells = []
+    bar = tqdm(
+        total=len(names) * len(error_settings) * len(METHODS), disable=not cfg.progress, desc="plan-bench"
+    )
+    for errors in error_settings:
+        for name in names:
+            sc = SCENARIOS[name]
+            episode = replace(sc.config, latency=cfg.latency, procedure_id=cfg.procedure_id)
+            setup = BenchmarkSetup(name, episode, agent, cfg.backend, errors)
+
+            def progress(method: str, name: str = name) -> None:
+                bar.set_postfix_str(f"{name}: {method} done")
+                bar.update(1)
+
+            cells.append(run_scenario(setup, sc.description, seeds, cfg.workers, same_samples, progress))
+    bar.close()
+    preamble = [
+        f"Python {platform.python_version()}, {cfg.workers} worker(s); backend `{cfg.backend.type}`"
+        + (
+            " (token counts: o200k_base BPE of what an LLM would have been sent and replied)"
+            if cfg.backend.type == "deterministic"
+            else f" at {cfg.backend.base_url}"
+        )
+        + f"; latency {cfg.latency.describe()}; anticipation horizon "
+        + (
+            "the whole procedure"
+            if cfg.anticipation_stages is None
+            else f"{cfg.anticipation_stages} stage(s) beyond the observed one"
+        )
+        + " for every planning method.",
+        "Goal (issue 6): RoboAssist ≤ 0.25× FullReplan's replanning latency and ≤ 0.40× its post-update "
+        "tokens; the paper measured 0.33× and 0.57× (request-order adaptation, n = 10 logged trials).",
+    ]
+    text = markdown(cells, command, preamble)
+    out = Path(cfg.output_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "report.md").write_text(text + "\n", encoding="utf-8")
+    (out / "plot.svg").write_text(svg_plot(cells), encoding="utf-8")
+    data = [asdict(c) for c in cells]
+    (out / "results.json").write_text(json.dumps(data, indent=1, default=str), encoding="utf-8")
+    return text
+
+
+def _root_cause(err: BaseException) -> BaseException:
+    while err.__cause__ is not None:
+        err = err.__cause__
+    return err
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = list(sys.argv[1:] if argv is None else argv)
+    try:
+        cfg = draccus.parse(PlanBenchConfig, args=args, prog="roboassist plan-bench")
+        text = run(cfg, " ".join(["roboassist plan-bench", *args]))
+    except (ValueError, draccus.utils.ParsingError) as err:
+        # A bad flag: one line naming the field. draccus names it in a DecodingError (a value of the
+        # wrong type) and wraps a config's own ValueError (a bad value) in a generic ParsingError.
+        named = err if isinstance(err, draccus.utils.DecodingError) else _root_cause(err)
+        print(f"roboassist plan-bench: error: {str(named).strip().splitlines()[0]}", file=sys.stderr)
+        return 2
+    print(text)
+    print(f"\nwrote {Path(cfg.output_dir) / 'report.md'}, plot.svg, results.json")
+    return 0

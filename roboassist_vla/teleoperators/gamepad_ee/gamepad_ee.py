@@ -1,0 +1,108 @@
+"""Gamepad end-effector teleoperator (pygame joystick).
+
+Mapping (robot frame: x forward, y left, z up; full deflection = the config's speeds):
+
+- left stick: palm forward/back (up = +x) and left/right (left = +y);
+- right stick: palm up/down (up = +z) and yaw (left = +);
+- buttons ``button_roll_plus`` / ``button_roll_minus``: palm roll; the right trigger: hand closure;
+- d-pad: base forward/back and turn; shoulder buttons: base sideways.
+
+:func:`gamepad_command` is the pure mapping from a pad's readings; :class:`GamepadEETeleop` reads a
+pygame joystick. pygame is not a dependency of this project: without it ``connect`` raises a
+one-line :class:`~roboassist_vla.teleoperators.exceptions.TeleopDeviceError`.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from roboassist_vla.teleoperators.ee_command import EECommand
+from roboassist_vla.teleoperators.ee_teleop import EETeleoperator
+from roboassist_vla.teleoperators.exceptions import TeleopDeviceError
+from roboassist_vla.teleoperators.gamepad_ee.configuration_gamepad_ee import (
+    GAMEPAD_EE_TYPE,
+    GamepadEETeleopConfig,
+)
+
+
+def gamepad_command(
+    axes: Sequence[float], buttons: Sequence[bool], hat: tuple[int, int], cfg: GamepadEETeleopConfig
+) -> EECommand:
+    """The command of one reading: ``axes`` in [-1, 1] (pygame: stick up is negative), ``buttons``
+    pressed flags, ``hat`` the d-pad (x right +, y up +)."""
+
+    def axis(i: int) -> float:
+        value = float(axes[i]) if i < len(axes) else 0.0
+        return 0.0 if abs(value) < cfg.deadzone else value
+
+    def button(i: int) -> float:
+        return 1.0 if i < len(buttons) and buttons[i] else 0.0
+
+    v, w = cfg.linear_speed, cfg.angular_speed
+    trigger = float(axes[cfg.axis_trigger]) if cfg.axis_trigger < len(axes) else -1.0
+    return EECommand(
+        linear=(-v * axis(cfg.axis_left_y), -v * axis(cfg.axis_left_x), -v * axis(cfg.axis_right_y)),
+        angular=(w * (button(cfg.button_roll_plus) - button(cfg.button_roll_minus)), 0.0,
+                 -w * axis(cfg.axis_right_x)),
+        hand_closure=float(np.clip((trigger + 1.0) / 2.0, 0.0, 1.0)),
+        base=(cfg.base_speed * hat[1],
+              cfg.base_speed * (button(cfg.button_base_left) - button(cfg.button_base_right)),
+              -cfg.base_turn_speed * hat[0]),
+    )  # fmt: skip
+
+
+class GamepadEETeleop(EETeleoperator):
+    """Gamepad end-effector teleop through pygame's joystick module."""
+
+    config_class = GamepadEETeleopConfig
+    name = GAMEPAD_EE_TYPE
+
+    def __init__(self, config: GamepadEETeleopConfig) -> None:
+        super().__init__(config)
+        self.config: GamepadEETeleopConfig = config
+        self._pygame: Any = None
+        self._joystick: Any = None
+
+    @property
+    def is_connected(self) -> bool:
+        return self._joystick is not None
+
+    def connect(self, calibrate: bool = True) -> None:
+        del calibrate
+        if importlib.util.find_spec("pygame") is None:
+            raise TeleopDeviceError(
+                f"teleop.type={GAMEPAD_EE_TYPE} needs pygame to read the gamepad; it is not installed "
+                "(pip install pygame)"
+            )
+        import pygame
+
+        pygame.init()
+        pygame.joystick.init()
+        count = pygame.joystick.get_count()
+        if self.config.joystick_index >= count:
+            raise TeleopDeviceError(
+                f"teleop.joystick_index={self.config.joystick_index}: pygame sees {count} joystick(s)"
+            )
+        self._pygame = pygame
+        self._joystick = pygame.joystick.Joystick(self.config.joystick_index)
+        self._joystick.init()
+
+    def disconnect(self) -> None:
+        if self._joystick is not None:
+            self._joystick.quit()
+            self._joystick = None
+        if self._pygame is not None:
+            self._pygame.joystick.quit()
+            self._pygame = None
+
+    def read_command(self) -> EECommand:
+        pad = self._joystick
+        self._pygame.event.pump()  # pygame refreshes joystick state only while events are pumped
+        axes = [pad.get_axis(i) for i in range(pad.get_numaxes())]
+        buttons = [bool(pad.get_button(i)) for i in range(pad.get_numbuttons())]
+        hat = tuple(pad.get_hat(0)) if pad.get_numhats() else (0, 0)
+        return gamepad_command(axes, buttons, hat, self.config)  # type: ignore[arg-type]

@@ -1,0 +1,106 @@
+"""Keyboard end-effector teleoperator: held keys move the palm, the hand and the base.
+
+Key bindings (:data:`KEY_BINDINGS`; robot frame: x forward, y left, z up). Held keys command full
+speed along their axis (``teleop.linear_speed`` m/s, ``angular_speed`` rad/s, ``base_speed`` m/s,
+``base_turn_speed`` rad/s); opposite keys cancel.
+
+====================  =================================
+``w`` / ``s``          palm forward / back (x)
+``a`` / ``d``          palm left / right (y)
+``t`` / ``g``          palm up / down (z)
+``u`` / ``o``          palm roll + / - (about x)
+``i`` / ``k``          palm pitch + / - (about y)
+``j`` / ``l``          palm yaw + / - (about z)
+``c`` / ``v``          hand closes / opens while held
+``up`` / ``down``      base forward / back
+``[`` / ``]``          base left / right
+``,`` / ``.``          base turns left / right
+====================  =================================
+
+The letters ``n``, ``r``, ``q`` and the left/right arrow and Esc keys are left free: lerobot-record's
+own listener uses them (next episode, re-record, stop).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from roboassist_vla.teleoperators.ee_command import BASE_KEYS, EE_ANGULAR_KEYS, EE_LINEAR_KEYS, EECommand
+from roboassist_vla.teleoperators.ee_teleop import EETeleoperator
+from roboassist_vla.teleoperators.keyboard_ee.configuration_keyboard_ee import (
+    KEYBOARD_EE_TYPE,
+    KeyboardEETeleopConfig,
+)
+from roboassist_vla.teleoperators.keyboard_ee.key_events import KeyEventSource, make_key_source
+
+# key -> (command axis, direction)
+KEY_BINDINGS: dict[str, tuple[str, float]] = {
+    "w": ("ee.vx", 1.0), "s": ("ee.vx", -1.0),
+    "a": ("ee.vy", 1.0), "d": ("ee.vy", -1.0),
+    "t": ("ee.vz", 1.0), "g": ("ee.vz", -1.0),
+    "u": ("ee.wx", 1.0), "o": ("ee.wx", -1.0),
+    "i": ("ee.wy", 1.0), "k": ("ee.wy", -1.0),
+    "j": ("ee.wz", 1.0), "l": ("ee.wz", -1.0),
+    "up": ("base.vx", 1.0), "down": ("base.vx", -1.0),
+    "[": ("base.vy", 1.0), "]": ("base.vy", -1.0),
+    ",": ("base.wz", 1.0), ".": ("base.wz", -1.0),
+}  # fmt: skip
+CLOSE_KEY = "c"
+OPEN_KEY = "v"
+
+
+class KeyboardEETeleop(EETeleoperator):
+    """Keyboard end-effector teleop.
+
+    Args:
+        config: the teleoperator's config.
+        events: where key events come from (default: from ``config.source``); tests pass a
+            :class:`~.key_events.QueueKeySource` and press keys on it.
+    """
+
+    config_class = KeyboardEETeleopConfig
+    name = KEYBOARD_EE_TYPE
+
+    def __init__(self, config: KeyboardEETeleopConfig, events: KeyEventSource | None = None) -> None:
+        super().__init__(config)
+        self.config: KeyboardEETeleopConfig = config
+        self.events = events if events is not None else make_key_source(config.source, config.key_script)
+        self.pressed: set[str] = set()
+        self.hand_closure = 0.0
+        self._connected = False
+
+    @property
+    def is_connected(self) -> bool:
+        return self._connected
+
+    def connect(self, calibrate: bool = True) -> None:
+        del calibrate
+        self.events.start()
+        self._connected = True
+
+    def disconnect(self) -> None:
+        self.events.stop()
+        self._connected = False
+
+    def read_command(self) -> EECommand:
+        for key, down in self.events.poll():
+            if down:
+                self.pressed.add(key)
+            else:
+                self.pressed.discard(key)
+        axes = dict.fromkeys((*EE_LINEAR_KEYS, *EE_ANGULAR_KEYS, *BASE_KEYS), 0.0)
+        for key in self.pressed:
+            if key in KEY_BINDINGS:
+                axis, direction = KEY_BINDINGS[key]
+                axes[axis] += direction
+        step = self.config.hand_step
+        closing = (CLOSE_KEY in self.pressed) - (OPEN_KEY in self.pressed)
+        self.hand_closure = float(np.clip(self.hand_closure + closing * step, 0.0, 1.0))
+        cfg = self.config
+        return EECommand(
+            linear=tuple(cfg.linear_speed * axes[k] for k in EE_LINEAR_KEYS),  # type: ignore[arg-type]
+            angular=tuple(cfg.angular_speed * axes[k] for k in EE_ANGULAR_KEYS),  # type: ignore[arg-type]
+            hand_closure=self.hand_closure,
+            base=(cfg.base_speed * axes["base.vx"], cfg.base_speed * axes["base.vy"],
+                  cfg.base_turn_speed * axes["base.wz"]),
+        )  # fmt: skip
