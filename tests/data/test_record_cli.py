@@ -248,10 +248,16 @@ def test_ctrl_c_stops_cleanly_keeping_saved_episodes(tmp_path, capsys):
             time.sleep(0.02)
         _thread.interrupt_main()  # what Ctrl-C does: KeyboardInterrupt in the main thread
 
-    threading.Thread(target=interrupt_after_first_episode, daemon=True).start()
-    status = cli_main(["record", "--object=bottle", "--episodes=20", "--cameras=[head]", "--width=32",
-                       "--height=32", "--max_steps=20", "--keep_failures=true", f"--root={tmp_path}",
-                       "--progress=false"])  # fmt: skip
+    # A runner started in the background by a non-interactive shell inherits SIGINT ignored, and then
+    # interrupt_main() does nothing: give Ctrl-C its default meaning for this test.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        threading.Thread(target=interrupt_after_first_episode, daemon=True).start()
+        status = cli_main(["record", "--object=bottle", "--episodes=20", "--cameras=[head]", "--width=32",
+                           "--height=32", "--max_steps=20", "--keep_failures=true", f"--root={tmp_path}",
+                           "--progress=false"])  # fmt: skip
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert status == 130
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "interrupted" in err[0] and "--resume=true" in err[0]
