@@ -54,6 +54,11 @@ from roboassist_vla.sim.scene.tables import HANDOVER_TABLE, STERILE_TABLE, Table
 PLACE_TARGET_CENTER = (0.0, -0.1)
 PLACE_TARGET_HALF = (0.12, 0.1)
 _GRASP_JITTER = (0.04, 0.04)
+# Where the grasp target spawns, (forward, left) of the pelvis at the station, m: 5 cm closer than the
+# hand's nominal reach point, because every grasp pose of the ±4 cm region around that point lay
+# 3-7 cm outside the right arm's workspace (measured by the grasp expert's IK); from here all are
+# reachable within 1.2 mm.
+GRASP_SPAWN = (0.31, -0.12)
 
 
 def _reach(side: str) -> tuple[float, float]:
@@ -93,7 +98,9 @@ class GraspEnv(RoboAssistEnv):
         return table_station(self.scene.tables[STERILE_TABLE].config, self.scene.config.station_distance)
 
     def _sample(self, rng: np.random.Generator) -> EpisodeSample:
-        reach = self._nominal_station().to_world(_reach(self.layout.primary_side))
+        x, y = GRASP_SPAWN
+        side = self.layout.primary_side
+        reach = self._nominal_station().to_world((x, y if side == "right" else -y))
         regions = {self.target: SpawnRegion(STERILE_TABLE, tuple(reach), _GRASP_JITTER)}
         on_table = self.scene.config.objects if self.distractors else (self.target,)
         return self.scene.sample(rng, on_table=on_table, regions=regions)
