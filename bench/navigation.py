@@ -26,16 +26,6 @@ from roboassist_vla.safety.config import NavigationConfig
 from roboassist_vla.safety.navigation_regulator import NavigationRegulator
 
 
-class _LateRegulator:
-    """L1 whose Ω_op is set after each reset (the surgeon's placement is seeded)."""
-
-    def __init__(self) -> None:
-        self.inner: L1VelocityRegulator | None = None
-
-    def __call__(self, v_nom, state):
-        return v_nom if self.inner is None else self.inner(v_nom, state)
-
-
 def _camera_rate(env: WorkflowEnv):
     """A per-tick callback rendering the env's cameras whenever a 30 fps frame is due."""
     next_frame = [env.data.time]
@@ -59,12 +49,13 @@ def main() -> None:
     )
     args = parser.parse_args()
     tour = [t.strip() for t in args.tour.split(",") if t.strip()]
-    regulator = _LateRegulator()
     cameras = ("global", "head", "wrist") if args.render else ()
     size = tuple(int(v) for v in args.render.split("x")) if args.render else (96, 96)
+    # Ω_op is re-drawn at every seeded reset: L1 reads the env's current one at each tick.
+    l1 = L1VelocityRegulator(lambda: env.omega, NavigationRegulator.from_config(NavigationConfig()))
     env = WorkflowEnv(
         obs_type="pixels_agent_pos" if cameras else "state",
-        regulate=regulator,
+        regulate=l1,
         cameras=cameras or ("global",),
         observation_width=size[0],
         observation_height=size[1],
@@ -74,7 +65,6 @@ def main() -> None:
     sim = 0.0
     for seed in range(args.seeds):
         env.reset(seed=seed)
-        regulator.inner = L1VelocityRegulator(env.omega, NavigationRegulator.from_config(NavigationConfig()))
         for table in tour:
             start = env.data.time
             try:

@@ -35,10 +35,6 @@ class HandServos:
                 raise ControlConfigError("hand_targets", name, "a hand actuator of the robot")
             data.ctrl[actuator] = target
 
-    def targets(self, data: mujoco.MjData) -> np.ndarray:
-        """The current targets, rad, in ``actuators`` order."""
-        return data.ctrl[self.ids].copy()
-
     def open(self, data: mujoco.MjData) -> None:
         """All targets to 0 (open)."""
         data.ctrl[self.ids] = 0.0

@@ -55,7 +55,6 @@ from roboassist_vla.envs.predicates import (
 from roboassist_vla.sim.exceptions import ConfigError
 from roboassist_vla.sim.scene.operating_room import OperatingRoomConfig, Station, set_base_pose, table_station
 from roboassist_vla.sim.scene.randomization import EpisodeSample
-from roboassist_vla.sim.scene.regions import OrientedBox
 from roboassist_vla.sim.scene.surgeon import SurgeonScript, workflow_script, working_script
 from roboassist_vla.sim.scene.tables import HANDOVER_TABLE, STERILE_TABLE
 
@@ -124,6 +123,7 @@ class WorkflowEnv(RoboAssistEnv):
         self._violated = False
         self._staged_at_start: set[str] = set()
         self._held_steps: dict[str, int] = {}  # per object: steps in the surgeon's hand so far
+        self._both_hands = np.concatenate([self.hand_geoms("left"), self.hand_geoms("right")])
 
     # --------------------------------------------------------------------------- robot and base
     def _make_controller(self) -> FixedBaseController | WholeBodyController:
@@ -229,8 +229,7 @@ class WorkflowEnv(RoboAssistEnv):
 
     def _delivered_mode(self, name: str) -> str | None:
         body, geoms = self.object_ids(name)
-        hands = np.concatenate([self.hand_geoms("left"), self.hand_geoms("right")])
-        surgeon_hand, surgeon = self.surgeon_hand_geoms["right"], self.surgeon_geoms
+        hands, surgeon_hand, surgeon = self._both_hands, self.surgeon_hand_geoms["right"], self.surgeon_geoms
         # Ω_op history does not decide a delivery here: the workflow reports it separately.
         held = self._held_steps.get(name, 0)
         check = handover_check(self.data, body, geoms, hands, surgeon_hand, surgeon, self.zone, False, held)
@@ -238,14 +237,11 @@ class WorkflowEnv(RoboAssistEnv):
         if check.success:
             return "handover"
         top = self.model.geom(self.scene.tables[HANDOVER_TABLE].top_geom).id
-        if place_check(self.model, self.data, body, geoms, hands, top, self._handover_table_top()).success:
+        assert self.sample is not None
+        area = self.sample.tables[HANDOVER_TABLE].footprint()
+        if place_check(self.model, self.data, body, geoms, hands, top, area).success:
             return "place"
         return None
-
-    def _handover_table_top(self) -> OrientedBox:
-        assert self.sample is not None
-        table = self.sample.tables[HANDOVER_TABLE]
-        return OrientedBox(np.asarray(table.center, float), table.half_extents, table.yaw)
 
     def _check(self) -> WorkflowCheck | None:
         if not self.needs:
@@ -254,6 +250,6 @@ class WorkflowEnv(RoboAssistEnv):
 
     def _info(self) -> dict[str, Any]:
         info = super()._info()
-        info["deliveries"] = [(d.object, d.mode, d.time) for d in getattr(self, "deliveries", [])]
-        info["omega_violation"] = getattr(self, "_violated", False)
+        info["deliveries"] = [(d.object, d.mode, d.time) for d in self.deliveries]
+        info["omega_violation"] = self._violated
         return info

@@ -127,13 +127,7 @@ def _staging_point(pose: Pose2D, tables: Mapping[str, TableConfig]) -> tuple[flo
     back = np.array([-math.cos(pose.yaw), -math.sin(pose.yaw)])
     xy = np.array([pose.x, pose.y])
     for _ in range(40):
-        if min(_box_distance(xy, t) for t in tables.values()) >= STAGING_M:
+        if min(t.footprint().signed_distance(xy) for t in tables.values()) >= STAGING_M:
             break
         xy = xy + 0.025 * back
     return float(xy[0]), float(xy[1])
-
-
-def _box_distance(xy: np.ndarray, table: TableConfig) -> float:
-    local = table.rotation().T @ (xy - np.asarray(table.center))
-    outside = np.maximum(np.abs(local) - table.half_extents, 0.0)
-    return float(np.linalg.norm(outside))

@@ -510,9 +510,7 @@ class Surgeon:
 
     def protected_region(self) -> ProtectedRegion:
         """Ω_op: the operating table grown by ``omega_margin`` and a disc around the surgeon."""
-        t = self.table
-        m = self.cfg.omega_margin
-        table = OrientedBox(np.asarray(t.center), np.array([t.length / 2.0 + m, t.width / 2.0 + m]), t.yaw)
+        table = self.table.footprint(self.cfg.omega_margin)
         return ProtectedRegion((table, Disc(np.asarray(self.xy), self.cfg.omega_radius)))
 
     def handover_zone(self) -> HandoverZone:

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
+from roboassist_vla.safety.clearance import OrientedBox
 from roboassist_vla.sim.exceptions import ConfigError
 
 OPERATING_TABLE = "operating_table"
@@ -58,6 +59,10 @@ class TableConfig:
     def half_extents(self) -> np.ndarray:
         """(half length, half width) of the top, m."""
         return np.array([self.length / 2.0, self.width / 2.0])
+
+    def footprint(self, margin: float = 0.0) -> OrientedBox:
+        """The top's outline on the floor plane (world frame), grown by ``margin`` m on every side."""
+        return OrientedBox(np.asarray(self.center, float), self.half_extents + margin, self.yaw)
 
     def rotation(self) -> np.ndarray:
         """2x2 rotation from the table frame to the world floor plane."""
