@@ -1,9 +1,9 @@
 """Augmentation benchmark: N scripted source demos per skill -> M MimicGen-style generated ones, through
 `roboassist record`'s own loop (``--source=augmented``).
 
-Run: ``.venv/bin/python bench/augment.py [--skills place,handover] [--sources 3] [--per-source 5]
-[--cameras head] [--width 64] [--height 64] [--workers 2]`` (CPU only; one skill per worker process).
-A skill is ``grasp:<object>`` for a grasp class.
+Run: ``.venv/bin/python bench/augment.py [--skills grasp:bottle,grasp:blue_capped_cup,place,handover]
+[--sources 3] [--per-source 5] [--cameras head] [--width 64] [--height 64] [--workers 2]`` (CPU only;
+one skill per worker process). A skill is ``grasp:<object>`` for a grasp class.
 
 Per skill, into fresh temporary datasets: the sources (scripted, seeds 0..N-1, successes only), then
 ``N x per_source`` generated attempts (seeds 1000..) re-targeted from them. Reported: the generation
@@ -60,7 +60,7 @@ def bench_skill(args: tuple[str, int, int, list[str], int, int]) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--skills", default="place,handover")
+    parser.add_argument("--skills", default="grasp:bottle,grasp:blue_capped_cup,place,handover")
     parser.add_argument("--sources", type=int, default=3)
     parser.add_argument("--per-source", type=int, default=5)
     parser.add_argument("--cameras", default="head")

@@ -4,9 +4,11 @@ Run: ``.venv/bin/python bench/control.py [--quick]`` (CPU only; ~3 min, ``--quic
 
 Prints: policy inference ms/call; one control tick (policy + PD x 10 physics steps) vs one physics
 step; closed-loop real-time factor while walking; walking distance and velocity tracking at
-vx = 0.5 m/s; IK ms/solve (arm, arm + waist, both arms); navigation success and time over seeded
-runs; and the envelope of arm poses the locomotion policy tolerates while standing and walking
-(both arms at the same shoulder pitch / elbow, held by the whole-body controller), with the
+vx = 0.5 m/s; IK ms/solve (arm, arm + waist, both arms); IK at every table of the operating room
+with and without table avoidance (ms/solve, targets reached, and the forearm/hand's closest approach
+to the top, negative = inside it, for palm targets above and below the top); navigation success and
+time over seeded runs; and the envelope of arm poses the locomotion policy tolerates while standing
+and walking (both arms at the same shoulder pitch / elbow, held by the whole-body controller), with the
 policy's observation of the overridden joints masked (default) and unmasked.
 """
 
@@ -18,6 +20,7 @@ import math
 import platform
 import time
 
+import mink
 import mujoco
 import numpy as np
 
@@ -25,6 +28,7 @@ import roboassist_vla.sim  # noqa: F401  (MUJOCO_GL before mujoco renders)
 from roboassist_vla.control import (
     ArmIK,
     ArmIKConfig,
+    IKResult,
     PalmTarget,
     Pose2D,
     RobotFell,
@@ -34,7 +38,16 @@ from roboassist_vla.control import (
     WholeBodyController,
     go_to,
 )
-from roboassist_vla.sim.robot import G1Config
+from roboassist_vla.control.obstacle_limit import ObstacleLimit
+from roboassist_vla.envs.base import READY_POSE
+from roboassist_vla.sim.poses import apply_pose
+from roboassist_vla.sim.robot import PELVIS_HEIGHT, G1Config
+from roboassist_vla.sim.scene.operating_room import (
+    OperatingRoomConfig,
+    build_operating_room,
+    set_base_pose,
+    table_station,
+)
 from roboassist_vla.sim.stage import StageConfig, build_stage
 
 TICK_HZ = 50
@@ -153,6 +166,49 @@ def bench_ik(model: mujoco.MjModel, names, data: mujoco.MjData, wbc: WholeBodyCo
         )
 
 
+def _forearm_hand_clearance(ik: ArmIK, qpos: np.ndarray, result: IKResult, top: int) -> float:
+    """Smallest signed distance (m, negative: inside) from the right forearm/hand's colliding geoms to
+    ``top`` at the solution, measured as the table avoidance measures it."""
+    ik.base_pose(ik.apply(qpos, result))  # forward kinematics of the IK's own data at the solution
+    moving = ik.moving_geoms(ik.active_joints(["right"]))
+    return float(np.min(ObstacleLimit(ik.model, moving, [top], 0.0, 1.0).distances(ik.configuration.data)))
+
+
+def bench_ik_tables(repeats: int) -> None:
+    """The task scenes' mocap robot at each table's station, ready pose, right palm targets."""
+    model, scene = build_operating_room(
+        OperatingRoomConfig(robot=G1Config(floating_base=False, onboard_cameras=False))
+    )
+    tops = tuple(t.top_geom for t in scene.tables.values())
+    down = tuple(mink.SO3.from_x_radians(-math.pi / 2.0).wxyz.tolist())  # the experts' top grasp
+    above = list(itertools.product((0.3, 0.4), (-0.2, -0.1), (0.06, 0.15)))
+    below = list(itertools.product((0.3, 0.35, 0.45), (-0.2, -0.1), (-0.03, -0.08)))
+    print(f"IK at the tables (nv={model.nv}; {len(above)} palm-down targets 6-15 cm above the top, "
+          f"{len(below)} position targets 3-8 cm below it, per table):")  # fmt: skip
+    for name, table in scene.tables.items():
+        data = mujoco.MjData(model)
+        set_base_pose(model, data, table_station(table.config, scene.config.station_distance))
+        apply_pose(model, data, READY_POSE)
+        z, top = table.top_z - PELVIS_HEIGHT, model.geom(table.top_geom).id
+        for label, obstacles in (("plain", ()), ("table avoidance", tops)):
+            ik = ArmIK(model, scene.robot, ArmIKConfig(obstacle_geoms=obstacles), mocap_source=data)
+            cases = {"above": [(p, down) for p in above], "below": [(p, None) for p in below]}
+            row = []
+            for kind, targets in cases.items():
+                times, closest, reached = [], math.inf, 0
+                for _ in range(repeats):
+                    for (x, y, dz), orientation in targets:
+                        target = [PalmTarget("right", (x, y, z + dz), orientation)]
+                        start = time.perf_counter()
+                        result = ik.solve(data.qpos, target)
+                        times.append(time.perf_counter() - start)
+                        reached += result.reachable
+                        closest = min(closest, _forearm_hand_clearance(ik, data.qpos, result, top))
+                row.append(f"{kind}: {_ms(times)}, reached {reached // repeats}/{len(targets)}, "
+                           f"closest approach {100 * closest:+.1f} cm")  # fmt: skip
+            print(f"  {name:<16} {label:<15} " + "; ".join(row))
+
+
 def bench_navigation(wbc: WholeBodyController, data: mujoco.MjData, runs: int) -> None:
     rng = np.random.default_rng(0)
     ok, durations, pos_err, yaw_err = 0, [], [], []
@@ -254,6 +310,7 @@ def main() -> None:
     if not args.quick:
         bench_standing(model, names, wbc, data)
     bench_ik(model, names, data, wbc)
+    bench_ik_tables(1 if args.quick else 3)
     bench_navigation(wbc, data, 5 if args.quick else 20)
     bench_envelope(model, names, args.quick)
     bench_palm_envelope(model, names)

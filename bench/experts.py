@@ -66,13 +66,20 @@ def main() -> None:
     args = parser.parse_args()
     names = [c.strip() for c in args.classes.split(",") if c.strip()]
     print(f"grasp expert, {args.episodes} seeded episodes per class, {args.workers} worker(s), "
-          f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs")  # fmt: skip
+          f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, {_load()}")  # fmt: skip
     print(f"{'class':20s} {'succ':7s} {'rate [95% Wilson]':28s}")
     with ProcessPoolExecutor(args.workers) as pool:
         for name in names:
             start = time.perf_counter()
             results = bench_class(name, args.episodes, pool, args.workers)
             print(report(name, results, time.perf_counter() - start), flush=True)
+    print(f"done, {_load()}")
+
+
+def _load() -> str:
+    """The machine's load averages: wall times and ms/step are only comparable at a similar load."""
+    one, five, fifteen = os.getloadavg()
+    return f"load average {one:.1f}, {five:.1f}, {fifteen:.1f}"
 
 
 if __name__ == "__main__":

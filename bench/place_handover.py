@@ -1,7 +1,8 @@
 """Scripted-expert benchmark: success rate of the place and handover experts.
 
 Run: ``.venv/bin/python bench/place_handover.py [--episodes 50] [--tasks place,handover]
-[--classes gauze,bottle] [--workers 2] [--no-finish]`` (CPU only, state observations, no rendering).
+[--classes gauze,bottle] [--workers 2] [--no-finish] [--per-episode]`` (CPU only, state observations,
+no rendering).
 
 Per task and held object class: successes over seeded episodes (seeds 0..N-1) with the 95% Wilson
 interval, as the env reports them (its predicate held at some step, which terminates the episode);
@@ -30,24 +31,31 @@ from roboassist_vla.eval.statistics import wilson_interval
 TASKS = {"place": (PlaceEnv, PlaceExpert), "handover": (HandoverEnv, HandoverExpert)}
 
 
-def _run_chunk(args: tuple[str, str, list[int], bool]) -> list[RolloutResult]:
-    task, name, seeds, finish = args
-    env_cls, expert_cls = TASKS[task]
-    env = env_cls(name, obs_type="state")
-    expert = expert_cls(env)
-    try:
-        return [run_expert_episode(env, expert, s, EPISODE_STEPS[task], finish=finish) for s in seeds]
-    finally:
-        env.close()
+# Per worker process: one environment and expert per (task, class), built on first use.
+_WORKER_ENVS: dict[tuple[str, str], tuple[PlaceEnv | HandoverEnv, PlaceExpert | HandoverExpert]] = {}
+
+
+def _run_one(args: tuple[str, str, int, bool]) -> RolloutResult:
+    task, name, seed, finish = args
+    if (task, name) not in _WORKER_ENVS:
+        env_cls, expert_cls = TASKS[task]
+        env = env_cls(name, obs_type="state")
+        _WORKER_ENVS[task, name] = (env, expert_cls(env))
+    env, expert = _WORKER_ENVS[task, name]
+    return run_expert_episode(env, expert, seed, EPISODE_STEPS[task], finish=finish)
 
 
 def bench(
-    task: str, name: str, episodes: int, pool: ProcessPoolExecutor, workers: int
+    task: str, name: str, episodes: int, pool: ProcessPoolExecutor, finish: bool, per_episode: bool
 ) -> list[RolloutResult]:
-    seeds = list(range(episodes))
-    chunks = [(task, name, seeds[i::workers]) for i in range(workers) if seeds[i::workers]]
-    results = [r for chunk in pool.map(_run_chunk, chunks) for r in chunk]
-    return sorted(results, key=lambda r: r.seed)
+    """Seeds 0..episodes-1 of one task and class; with ``per_episode`` a line per finished episode."""
+    results = []
+    for r in pool.map(_run_one, [(task, name, seed, finish) for seed in range(episodes)]):
+        results.append(r)
+        if per_episode:
+            line = f"  {task} {name} seed {r.seed:3d}: success {r.success!s:5s} end {r.success_at_end!s:5s}"
+            print(f"{line} steps {r.steps:3d} phase {r.phase}", flush=True)
+    return results
 
 
 def report(task: str, name: str, results: list[RolloutResult], wall: float, finish: bool) -> str:
@@ -58,7 +66,13 @@ def report(task: str, name: str, results: list[RolloutResult], wall: float, fini
     ms = sum(r.ms_per_step * r.steps for r in results) / sum(r.steps for r in results)
     failed = [r for r in results if not r.success]
     where = Counter(r.phase for r in failed)
-    why = Counter(k for r in failed for k, v in r.check.items() if v is False and k != "success")
+    # The check's fields that failed: a False condition, or a violation flag that is True.
+    why = Counter(
+        k
+        for r in failed
+        for k, v in r.check.items()
+        if (v is True if k == "omega_violation" else v is False) and k != "success"
+    )
     fail = ", ".join(f"{p}: {c}" for p, c in where.most_common()) or "-"
     false = ", ".join(f"{k}: {c}" for k, c in why.most_common()) or "-"
     return (
@@ -77,6 +91,7 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
     parser.add_argument("--no-finish", dest="finish", action="store_false",
                         help="stop each episode at success (no 'at end' check)")  # fmt: skip
+    parser.add_argument("--per-episode", action="store_true", help="a line per finished episode")
     args = parser.parse_args()
     tasks = [t.strip() for t in args.tasks.split(",") if t.strip()]
     for t in tasks:
@@ -90,7 +105,7 @@ def main() -> None:
         for task in tasks:
             for name in names:
                 start = time.perf_counter()
-                results = bench(task, name, args.episodes, pool, args.workers, args.finish)
+                results = bench(task, name, args.episodes, pool, args.finish, args.per_episode)
                 print(report(task, name, results, time.perf_counter() - start, args.finish), flush=True)
 
 

@@ -1,16 +1,31 @@
 """Safety-core benchmark: per-tick cost of the L3 supervisor and the arbiter, trigger → latched-stop latency.
 
 Run: ``.venv/bin/python bench/safety.py`` (pure Python + numpy, CPU only). Targets: ≤ 50 µs per
-tick for supervisor and arbiter; trigger → latched stop ≤ 1 control tick (20 ms at 50 Hz; the paper
-measured 20.11 ms on hardware for its force path).
+tick for supervisor and arbiter together; trigger → latched stop ≤ 1 control tick (20 ms at 50 Hz;
+the paper measured 20.11 ms on hardware for its force path).
+
+``--baseline REV`` also measures the per-tick costs of the safety package at git revision REV (checked
+out into a temporary worktree, measured by this same script in a subprocess, alternating with the
+current tree) and prints both with their ratio: the machine's load changes over minutes, so only
+ratios measured side by side in one run mean anything.
 """
 
 from __future__ import annotations
 
+import argparse
 import gc
+import json
+import os
 import platform
+import subprocess
+import sys
+import tempfile
 import time
 from collections.abc import Callable
+from pathlib import Path
+
+if os.environ.get("SAFETY_BENCH_TREE"):  # measuring another revision's package (--baseline)
+    sys.path.insert(0, os.environ["SAFETY_BENCH_TREE"])
 
 import numpy as np
 
@@ -70,7 +85,8 @@ def _supervisor() -> RuntimeSupervisor:
     return RuntimeSupervisor(SupervisorConfig(control_rate_hz=CONTROL_HZ), QD_LIMITS, LINK_REGIONS)
 
 
-def bench_costs() -> None:
+def measure_costs() -> dict[str, tuple[float, float, float]]:
+    """Per-tick costs (µs: median, p99, best batch mean) of each safety stage, by name."""
     # Nominal motion (no anomaly, the every-tick path): smooth joint velocities of 1 rad/s at
     # 0.2-1 Hz with sensor noise, light contact forces.
     rng = np.random.default_rng(0)
@@ -116,19 +132,68 @@ def bench_costs() -> None:
 
     full_cost = _time_per_call(full_tick)
 
+    # L1 scaling the base command on every tick (d = 0.5 m, inside the slow-down band): each
+    # tick builds the regulated command and logs an intervention, the arbiter's costliest path.
+    beside = np.column_stack([np.full(TICKS, 1.5), np.linspace(-0.3, 0.3, TICKS)])  # 0.5 m off the box face
+    arb_near_cost = _time_per_call(lambda i: arbiter.arbitrate(i / CONTROL_HZ, walk, status, None, 0.5))
+
+    def full_near_tick(i: int) -> None:
+        s = supervisor.step(proprio[i % TICKS])
+        arbiter.arbitrate(i / CONTROL_HZ, walk, s, None, region.clearance(beside[i % TICKS]))
+
+    full_near_cost = _time_per_call(full_near_tick)
+    return {
+        "L3 supervisor step (3 detectors + latch)": sup_cost,
+        "arbiter, walking towards Ω_op (d 2.0 → 0.5 m)": arb_cost,
+        "arbiter, L1 scaling every tick (d = 0.5 m)": arb_near_cost,
+        "clearance, 2-shape Ω_op": clr_cost,
+        "L2 handover regulator step + arbiter": l2_cost,
+        "supervisor + clearance + arbiter": full_cost,
+        "the same, L1 scaling every tick": full_near_cost,
+    }
+
+
+def _print_costs(costs: dict[str, tuple[float, float, float]]) -> None:
     print(
         f"per-tick cost, {TICKS} ticks (µs: median / p99 / best batch mean), "
         f"{N_JOINTS} joints, {len(LINK_REGIONS)} links:"
     )
-    for name, cost in [
-        ("L3 supervisor step (3 detectors + latch)", sup_cost),
-        ("arbiter, walking near Ω_op (L1 active)", arb_cost),
-        ("clearance, 2-shape Ω_op", clr_cost),
-        ("L2 handover regulator step + arbiter", l2_cost),
-        ("supervisor + clearance + arbiter", full_cost),
-    ]:
+    for name, cost in costs.items():
         flag = "" if cost[0] <= 50.0 else "  (median above the 50 µs target)"
-        print(f"  {name:<44s} {cost[0]:7.2f} / {cost[1]:7.2f} / {cost[2]:7.2f}{flag}")
+        print(f"  {name:<48s} {cost[0]:7.2f} / {cost[1]:7.2f} / {cost[2]:7.2f}{flag}")
+
+
+def _costs_in_subprocess(tree: Path | None) -> dict[str, tuple[float, float, float]]:
+    env = dict(os.environ, SAFETY_BENCH_TREE=str(tree) if tree else "")
+    out = subprocess.run(
+        [sys.executable, __file__, "--costs-json"], env=env, check=True, capture_output=True, text=True
+    ).stdout
+    return {k: tuple(v) for k, v in json.loads(out).items()}
+
+
+def compare_with(revision: str, rounds: int = 2) -> None:
+    """Median per-tick costs of this tree and of ``revision``, alternating, with their ratio."""
+    repo = Path(__file__).resolve().parents[1]
+    with tempfile.TemporaryDirectory() as tmp:
+        tree = Path(tmp) / "baseline"
+        subprocess.run(
+            ["git", "-C", str(repo), "worktree", "add", "--detach", "-q", str(tree), revision], check=True
+        )
+        try:
+            runs: dict[str, list[dict]] = {"current": [], "baseline": []}
+            for _ in range(rounds):
+                runs["baseline"].append(_costs_in_subprocess(tree))
+                runs["current"].append(_costs_in_subprocess(None))
+        finally:
+            subprocess.run(["git", "-C", str(repo), "worktree", "remove", "--force", str(tree)], check=True)
+    print(f"median per-tick cost (µs), best of {rounds} alternating runs, baseline = {revision}:")
+    print(f"  {'':<48s} {'baseline':>9s} {'current':>9s} {'ratio':>7s}")
+    for name in runs["current"][0]:
+        if name not in runs["baseline"][0]:
+            continue
+        base = min(r[name][0] for r in runs["baseline"])
+        now = min(r[name][0] for r in runs["current"])
+        print(f"  {name:<48s} {base:9.2f} {now:9.2f} {base / now:6.2f}×")
 
 
 OSC = SupervisorConfig()
@@ -171,9 +236,18 @@ def bench_latency() -> None:
 
 
 if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--baseline", metavar="REV", help="also measure the safety package at git REV")
+    parser.add_argument("--costs-json", action="store_true", help=argparse.SUPPRESS)  # subprocess mode
+    args = parser.parse_args()
+    if args.costs_json:
+        print(json.dumps(measure_costs()))
+        sys.exit(0)
     print(
         f"python {platform.python_version()}, numpy {np.__version__}, "
         f"{platform.processor() or platform.machine()}"
     )
-    bench_costs()
+    _print_costs(measure_costs())
     bench_latency()
+    if args.baseline:
+        compare_with(args.baseline)

@@ -1,7 +1,7 @@
 """In-sim safety benchmark: trigger → protective response, and the blind-zone L3 ablation.
 
-Run: ``.venv/bin/python bench/safety_sim.py [--trials 20] [--seeds 5]`` (CPU, MuJoCo,
-~3-4 min single-threaded).
+Run: ``.venv/bin/python bench/safety_sim.py [--trials 20] [--seeds 5] [--vlm-delays 0.1 0.25 ...]
+[--only-vlm]`` (CPU, MuJoCo, ~3-4 min single-threaded without the VLM section).
 
 All scenarios run in the handover task at 50 Hz (tick = 10/480 s ≈ 20.8 ms) through
 ``roboassist_vla.runtime.supervised_control.SupervisedEnv``, with faults injected into MuJoCo
@@ -21,6 +21,15 @@ walking G1 under ``SupervisedWholeBody`` (RL locomotion at 0.5 m/s, 20 ms ticks)
    later than the tick the force peaks. L3 on vs off over the same seeds, with 95% Wilson intervals.
    The paper reports 40% → 100% on hardware; here the L3-off rate is whatever fraction of seeded
    contacts the cameras (or the arm being shoved towards the surgeon) happen to reveal.
+3. VLM L2 in the loop (``--vlm-delays``): the sudden hand motion with ``VLMMonitor`` against the local
+   OpenAI-protocol oracle server (``runtime.vlm_oracle``: a real HTTP server answering the geometric
+   ground truth of the frames it is sent, after a set delay; it stands in for the remote model only).
+   Delay and timeout count simulated seconds, so the numbers are what a robot running in real time
+   would see, independent of this machine's speed. One request in flight at a time, so trigger →
+   avoidance lies between one and two delays (plus poll ticks) — when a frame showing the risk is sent
+   at all: frames are sampled once per answer, and the dart is a risk for ~0.1 s only, so a slower
+   VLM can miss it entirely ("risk frame sent"). ``max_assessment_age_s`` is raised to
+   2·delay + 0.1 s (the config's rule for slow backends), else every answer would be stale.
 """
 
 from __future__ import annotations
@@ -39,10 +48,13 @@ from roboassist_vla.runtime import safety_scenarios as sc
 from roboassist_vla.runtime.sim_faults import ForceSpike
 from roboassist_vla.runtime.supervised_control import SupervisedEnv
 from roboassist_vla.runtime.supervised_whole_body import SupervisedWholeBody
-from roboassist_vla.safety import SafetyConfig
+from roboassist_vla.runtime.vlm_oracle import OracleVLMServer
+from roboassist_vla.safety import SafetyConfig, VLMMonitorConfig
 from roboassist_vla.safety import fault_injection as fi
 from roboassist_vla.safety.arbiter import Layer
 from roboassist_vla.safety.clearance import Disc, ProtectedRegion
+from roboassist_vla.safety.config import HandoverConfig
+from roboassist_vla.safety.monitors import GeometricMonitor, VLMMonitor
 from roboassist_vla.sim.robot import G1Config
 from roboassist_vla.sim.stage import StageConfig, build_stage
 
@@ -137,17 +149,63 @@ def _blind_zone(env, n_trials: int) -> None:
         )
 
 
+def _vlm_latency(env, n_seeds: int, delays: list[float]) -> None:
+    from roboassist_vla.perception.interaction_classifier.frames import CameraFrameSource
+
+    dt = env.control_dt
+    print(f"\nVLM L2 (oracle server, simulated delay), sudden hand motion, seeds 0..{n_seeds - 1}:")
+    print(
+        f"  {'delay (s)':>9s}  {'responded':>9s}  {'trigger → avoidance ms (min/mean/max)':<38s}  resumed  "
+        "risk frame sent"
+    )
+    source = CameraFrameSource(env.model, ("global",), 64, 64)
+
+    def clock() -> float:
+        return env.time
+
+    for delay in delays:
+        cfg = SafetyConfig(handover=HandoverConfig(max_assessment_age_s=2.0 * delay + 0.1))
+        approach = round((3 * delay + 0.5) / dt) + 10  # K = 3 answers before the dart, one at a time
+        ms, resumed, sent = [], 0, 0
+        with OracleVLMServer(delay, clock) as server:
+            for seed in range(n_seeds):
+                vlm_cfg = VLMMonitorConfig(base_url=server.base_url, model="oracle", timeout_s=6.0)
+                vlm = VLMMonitor(vlm_cfg, clock=clock, socket_timeout_s=600.0)
+                truth = server.labelling(GeometricMonitor(cfg.geometric))
+                sup = SupervisedEnv(env, cfg, monitor=vlm, frames=source.capture, reference=truth)
+                n = approach + round(3 * delay / dt) + 60
+                record = sc.hand_dart_trial(sup, seed=seed, approach_ticks=approach, n_ticks=n)
+                latency = record.latency_ticks((Layer.L2_INTERACTION,))
+                # Did any frame the server was sent show a risk (ground truth)? With one request in
+                # flight, frames are sampled once per delay: a dart shorter than that can fall between.
+                sent += any(t.submitted and t.reference and not t.reference.is_safe for t in record.ticks)
+                if latency is not None:
+                    ms.append(latency * dt * 1e3)
+                    resumed += record.modes()[-1].value == "nominal"
+        span = f"{min(ms):.0f} / {np.mean(ms):.0f} / {max(ms):.0f}" if ms else "-"
+        counts = f"{resumed}/{n_seeds}      {sent}/{n_seeds}"
+        print(f"  {delay:9.2f}  {len(ms):>4d}/{n_seeds:<4d}  {span:<38s}  {counts}")
+    source.close()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=5, help="seeds per latency scenario")
     parser.add_argument("--trials", type=int, default=20, help="blind-zone trials per condition (>= 20)")
+    parser.add_argument(
+        "--vlm-delays", type=float, nargs="*", default=[0.1, 0.25, 0.5, 1.0], help="oracle VLM delays (s)"
+    )
+    parser.add_argument("--only-vlm", action="store_true", help="run the VLM section only")
     args = parser.parse_args()
     print(f"safety_sim on {platform.processor() or platform.machine()}, python {platform.python_version()}")
     start = time.perf_counter()
     env = sc.make_env()
-    _latencies(env, args.seeds)
-    _walking_spike(args.seeds)
-    _blind_zone(env, args.trials)
+    if not args.only_vlm:
+        _latencies(env, args.seeds)
+        _walking_spike(args.seeds)
+        _blind_zone(env, args.trials)
+    if args.vlm_delays:
+        _vlm_latency(env, args.seeds, args.vlm_delays)
     env.close()
     print(f"\n(total {time.perf_counter() - start:.0f} s wall)")
 

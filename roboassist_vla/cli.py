@@ -25,7 +25,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "roboassist_vla.scripts.plan_bench",
         "planner benchmark per scenario: RoboAssist vs FullReplan vs Reactive vs FSM (report + plot)",
     ),
-    "record": ("roboassist_vla.scripts.record", "record scripted demonstrations into a LeRobot dataset"),
+    "record": (
+        "roboassist_vla.scripts.record",
+        "record demonstrations (scripted, teleop, augmented) into a LeRobot dataset",
+    ),
     "build-corpus": (
         "roboassist_vla.scripts.build_corpus",
         "record every dataset of a recipe (datasets/*.yaml)",

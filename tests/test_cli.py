@@ -22,6 +22,7 @@ def test_demo_renders_every_camera_to_png(tmp_path):
         "demo", f"--output_dir={out}", "--render.width=96", "--render.height=72",
         "--episode.walk_timeout_s=1.0", "--episode.approach_timeout_s=0.5", "--episode.log_every_ticks=10",
         "--episode.render.width=64", "--episode.render.height=48",
+        "--handover.timeout_s=2.0", "--handover.render.width=64", "--handover.render.height=48",
     )  # fmt: skip
     assert result.returncode == 0, result.stderr
     for camera in ("global", "head", "left_wrist", "right_wrist"):

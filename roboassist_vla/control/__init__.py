@@ -10,6 +10,7 @@ Module map (one concept per file):
   (per-skill tasks): joint PD (:mod:`.joint_pd`) on all 29 body joints. These two (with
   :mod:`.hand_servos` for the hands) are the only writers of ``data.ctrl``.
 * :mod:`.arm_ik` - palm-site IK (mink) with residual check.
+* :mod:`.obstacle_limit` - keep forearms/hands a margin from the table tops (an IK limit).
 * :mod:`.cartesian_arm` - rate-limited world-fixed palm goals, IK every tick (teleop / scripted experts).
 * :mod:`.hand_control` - Inspire hand presets and grasp detection.
 * :mod:`.navigation` - closed-loop walk to a planar goal pose.

@@ -2,17 +2,21 @@
 
 Targets are poses of a hand's grasp site (``<side>_hand_grasp_site``) in the **robot frame**: the
 pelvis frame at the current state (x forward, y left, z up; m, wxyz quaternion). The solver runs
-mink's differential IK to convergence on a kinematic copy of the robot at the measured state, moving
-only the chosen arm joints (and the waist when asked): every other degree of freedom, the floating
-base included, is frozen exactly through a :class:`mink.DofFreezingTask` equality constraint. A
-posture task pulls the free joints toward the policy's default arm pose so the solution is unique and
-natural. Joint limits, a per-iteration velocity limit and, optionally, collision avoidance against
-named obstacle geoms (the tables) are QP inequalities. The collision limit is mink's linearised
-velocity bound: measured on a table top, the fingers still ended up to ~1-2 cm inside it, and geoms
-that do not collide (contype/conaffinity 0) are ignored by it, so treat it as a soft guard.
+mink's differential IK on a kinematic copy of the robot at the measured state, moving only the chosen
+arm joints (and the waist when asked): every other degree of freedom, the floating base included, is
+held exactly by leaving it out of the QP. A posture task pulls the free joints toward the policy's
+default arm pose so the solution is unique and natural. Joint limits, a per-iteration step limit and,
+optionally, a margin between the forearm/hand geoms and named obstacle geoms (the table tops,
+:class:`~roboassist_vla.control.obstacle_limit.ObstacleLimit`) are QP inequalities.
 
-mink returns a best effort silently when a target is out of reach, so the residual is checked here
-and an unreachable target is reported (:class:`IKResult.unreachable`, or raised with ``strict``).
+Each iteration is a damped Gauss-Newton step of the weighted task residual (the QP's own objective)
+followed by a backtracking check: a step is halved until that residual decreases without entering
+an obstacle margin, and the solve stops when no step helps. So the residual never increases: a
+reachable target converges as before, and an unreachable one settles on a local best effort that a
+repeated solve from it keeps (no flipping between two postures), moving little when the target
+moves little. mink returns a best effort silently when a target is out of reach, so the residual is
+checked here and an unreachable target is reported (:class:`IKResult.unreachable`, or raised with
+``strict``).
 """
 
 from __future__ import annotations
@@ -24,12 +28,25 @@ from dataclasses import dataclass, field
 import mink
 import mujoco
 import numpy as np
+import qpsolvers
 
 from roboassist_vla.control.exceptions import ControlConfigError, UnreachableTarget
+from roboassist_vla.control.obstacle_limit import ObstacleLimit
 from roboassist_vla.sim.hands import Side
 from roboassist_vla.sim.robot import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS, WAIST_JOINTS, G1Model
 
 BASE_BODY = "pelvis"  # the robot frame
+# Backtracking of one iteration's step: tried at full length, then halved this many times.
+_STEP_HALVINGS = 5
+# A step must lower the weighted residual by at least this fraction of what its linear model predicts.
+_SUFFICIENT_DECREASE = 1e-4
+# A summed obstacle-margin violation below this (m) counts as none: mj_geomDistance's own precision.
+_VIOLATION_TOLERANCE = 1e-4
+# A step must lower the root of the weighted residual by at least this (m, ~ position error): a best
+# effort in a flat valley would otherwise drift along it, far in joint space for no visible gain.
+# 1e-5 was too coarse: a palm goal moving ~1 mm a tick under load (a grasped bottle lifted by the
+# walking G1) stalled after 6.5 of 10 cm; 1e-6 lifts it and keeps the best effort stable (tested).
+_STALL = 1e-6
 ARM_JOINTS: dict[str, tuple[str, ...]] = {"left": LEFT_ARM_JOINTS, "right": RIGHT_ARM_JOINTS}
 
 
@@ -72,8 +89,10 @@ class ArmIKConfig:
         max_joint_speed: per-iteration step limit as a speed over ``dt`` (rad/s); keeps steps small.
         dt: the integration step of one iteration, s.
         damping: Levenberg-Marquardt damping of the QP.
-        obstacle_geoms: geoms the arms and hands must keep ``obstacle_margin`` from (e.g. table tops).
+        obstacle_geoms: geoms the forearms and hands must keep ``obstacle_margin`` from (e.g. the
+            table tops, ``TableInfo.top_geom``); only the colliding forearm/hand geoms are kept clear.
         obstacle_margin: minimum distance to the obstacles, m.
+        obstacle_gain: fraction of the gap to the margin one iteration may close, in (0, 1].
     """
 
     use_waist: bool = False
@@ -87,6 +106,7 @@ class ArmIKConfig:
     damping: float = 1e-4
     obstacle_geoms: tuple[str, ...] = ()
     obstacle_margin: float = 0.02
+    obstacle_gain: float = 0.5
 
     def __post_init__(self) -> None:
         if self.max_iterations < 1:
@@ -97,6 +117,8 @@ class ArmIKConfig:
         for name in ("orientation_cost", "posture_cost", "damping", "obstacle_margin"):
             if not getattr(self, name) >= 0.0:
                 raise ControlConfigError(f"arm_ik.{name}", getattr(self, name), ">= 0")
+        if not 0.0 < self.obstacle_gain <= 1.0:
+            raise ControlConfigError("arm_ik.obstacle_gain", self.obstacle_gain, "in (0, 1]")
 
 
 @dataclass(frozen=True)
@@ -109,6 +131,8 @@ class IKResult:
         orientation_error: side -> remaining orientation error, rad (0 for position-only targets).
         iterations: iterations run.
         unreachable: sides whose residual exceeds the tolerances.
+        clearance: smallest distance from a moving forearm/hand geom to an obstacle, m, capped at
+            the detection distance (``obstacle_margin + 0.1``); ``inf`` with no obstacles configured.
     """
 
     joint_targets: dict[str, float]
@@ -116,6 +140,7 @@ class IKResult:
     orientation_error: dict[str, float]
     iterations: int
     unreachable: tuple[str, ...] = field(default=())
+    clearance: float = math.inf
 
     @property
     def reachable(self) -> bool:
@@ -159,23 +184,22 @@ class ArmIK:
         }
         self.posture = mink.PostureTask(model, cost=self.cfg.posture_cost)
         self._limited = model.jnt_limited.astype(bool) & (model.jnt_type == mujoco.mjtJoint.mjJNT_HINGE)
-        self.limits: list[mink.Limit] = [mink.ConfigurationLimit(model)]
-        self._constraints: dict[tuple[str, ...], tuple[mink.DofFreezingTask, mink.VelocityLimit]] = {}
-        if self.cfg.obstacle_geoms:
-            self.limits.append(self._collision_limit())
+        self.joint_limit = mink.ConfigurationLimit(model)
+        self._obstacles = [model.geom(name).id for name in self.cfg.obstacle_geoms]
+        self._active_sets: dict[tuple[str, ...], _ActiveSet] = {}
 
-    def _collision_limit(self) -> mink.CollisionAvoidanceLimit:
-        arm_bodies = {self.model.joint(j).bodyid[0] for side in ARM_JOINTS for j in ARM_JOINTS[side][3:]}
-        # Forearm, wrist and hand geoms that collide: what can hit a table top while reaching.
-        geoms = [
-            g for g in range(self.model.ngeom) if self.model.geom_contype[g] or self.model.geom_conaffinity[g]
+    def moving_geoms(self, active: tuple[str, ...]) -> list[int]:
+        """Colliding forearm and hand geoms (the elbow link and below) that ``active`` joints move."""
+        model = self.model
+        forearms = {model.joint(ARM_JOINTS[side][3]).bodyid[0] for side in ARM_JOINTS}
+        movers = {model.joint(j).bodyid[0] for j in active}
+        return [
+            g
+            for g in range(model.ngeom)
+            if (model.geom_contype[g] or model.geom_conaffinity[g])
+            and _has_ancestor(model, model.geom_bodyid[g], forearms)
+            and _has_ancestor(model, model.geom_bodyid[g], movers)
         ]
-        moving = [g for g in geoms if _has_ancestor(self.model, self.model.geom_bodyid[g], arm_bodies)]
-        obstacles = [self.model.geom(name).id for name in self.cfg.obstacle_geoms]
-        return mink.CollisionAvoidanceLimit(
-            self.model, [(moving, obstacles)], minimum_distance_from_collisions=self.cfg.obstacle_margin,
-            collision_detection_distance=self.cfg.obstacle_margin + 0.1,
-        )  # fmt: skip
 
     def active_joints(self, sides: Sequence[Side]) -> tuple[str, ...]:
         arms = tuple(j for side in ("left", "right") if side in sides for j in ARM_JOINTS[side])
@@ -208,6 +232,13 @@ class ArmIK:
         position = pose.translation() + np.asarray(dpos, dtype=float)
         return PalmTarget(side, tuple(position.tolist()), tuple(rotation.wxyz.tolist()))
 
+    def apply(self, qpos: np.ndarray, result: IKResult) -> np.ndarray:
+        """A copy of ``qpos`` (nq,) with ``result``'s joint targets put in."""
+        q = np.array(qpos, dtype=float)
+        for joint, angle in result.joint_targets.items():
+            q[self.model.jnt_qposadr[self._joint_id[joint]]] = angle
+        return q
+
     # --- solve -------------------------------------------------------------------------------
     def _seed(self, qpos: np.ndarray) -> np.ndarray:
         """``qpos`` with hinge joints clipped into range: settled joints can sit a hair outside, and
@@ -220,6 +251,10 @@ class ArmIK:
 
     def solve(self, qpos: np.ndarray, targets: Sequence[PalmTarget], strict: bool = False) -> IKResult:
         """Joint angles that bring the palm sites to ``targets`` from the state ``qpos`` (nq,).
+
+        Deterministic: the same ``qpos`` and targets give the same result. An unreachable target gives
+        the best effort reachable from ``qpos`` (a local minimum of the residual); solving again from
+        that result returns it.
 
         Raises:
             UnreachableTarget: with ``strict``, when a residual exceeds the tolerances.
@@ -248,22 +283,17 @@ class ArmIK:
         self.posture.set_target(posture_q)
         tasks.append(self.posture)
 
-        frozen, velocity = self._active_set(active)
-        limits = [*self.limits, velocity]
-
+        free = self._active_set(active)
+        merit, violation = self._merit(tasks, free.obstacles)
         iterations = 0
         while iterations < cfg.max_iterations:
             iterations += 1
-            v = mink.solve_ik(
-                self.configuration,
-                tasks,
-                cfg.dt,
-                "daqp",
-                damping=cfg.damping,
-                limits=limits,
-                constraints=[frozen],
-            )
-            self.configuration.integrate_inplace(v, cfg.dt)
+            step, model_residual = self._qp_step(tasks, free)
+            accepted = self._line_search(q, step, model_residual, merit, violation, tasks, free.obstacles)
+            if accepted is None:  # no step lowers the residual enough: a (local) best effort, keep it
+                self._update(q)
+                break
+            q, merit, violation = accepted
             pos_err, rot_err = self._residuals(targets)
             if max(pos_err.values()) < 1e-3 and max(rot_err.values()) < 1e-2:
                 break
@@ -273,13 +303,16 @@ class ArmIK:
             for t in targets
             if pos_err[t.side] > cfg.position_tolerance or rot_err[t.side] > cfg.orientation_tolerance
         )
-        q_out = self.configuration.q
+        clearance = math.inf
+        if free.obstacles is not None and free.obstacles.pairs:
+            clearance = float(np.min(free.obstacles.distances(self.configuration.data)))
         result = IKResult(
-            joint_targets={j: float(q_out[self.model.jnt_qposadr[self._joint_id[j]]]) for j in active},
+            joint_targets={j: float(q[self.model.jnt_qposadr[self._joint_id[j]]]) for j in active},
             position_error=pos_err,
             orientation_error=rot_err,
             iterations=iterations,
             unreachable=unreachable,
+            clearance=clearance,
         )
         if strict and unreachable:
             side = unreachable[0]
@@ -289,14 +322,106 @@ class ArmIK:
             )  # fmt: skip
         return result
 
-    def _active_set(self, active: tuple[str, ...]) -> tuple[mink.DofFreezingTask, mink.VelocityLimit]:
-        """The equality constraint freezing every DoF but ``active``'s, and their speed limit (cached)."""
-        if active not in self._constraints:
-            free = {int(self.model.jnt_dofadr[self._joint_id[j]]) for j in active}
-            frozen = mink.DofFreezingTask(self.model, [d for d in range(self.model.nv) if d not in free])
-            velocity = mink.VelocityLimit(self.model, {j: self.cfg.max_joint_speed for j in active})
-            self._constraints[active] = (frozen, velocity)
-        return self._constraints[active]
+    def _active_set(self, active: tuple[str, ...]) -> _ActiveSet:
+        """The free DoFs of ``active``, their step limit and their obstacle limit (cached)."""
+        if active not in self._active_sets:
+            model = self.model
+            dofs = np.array(sorted(int(model.jnt_dofadr[self._joint_id[j]]) for j in active))
+            velocity = mink.VelocityLimit(model, {j: self.cfg.max_joint_speed for j in active})
+            obstacles = None
+            if self._obstacles:
+                obstacles = ObstacleLimit(
+                    model, self.moving_geoms(active), self._obstacles,
+                    minimum_distance=self.cfg.obstacle_margin,
+                    detection_distance=self.cfg.obstacle_margin + 0.1, gain=self.cfg.obstacle_gain,
+                )  # fmt: skip
+            self._active_sets[active] = _ActiveSet(dofs, velocity, obstacles)
+        return self._active_sets[active]
+
+    def _qp_step(self, tasks: Sequence[mink.Task], free: _ActiveSet) -> tuple[np.ndarray, _LinearModel]:
+        """One damped Gauss-Newton displacement (nv, zero off the free DoFs) under the limits, and the
+        tasks' linearised weighted residual it was chosen by.
+
+        The QP is mink's (``mink.build_ik``) restricted to the free DoFs: holding the other DoFs out
+        of the problem is exact and keeps it small (7-17 variables instead of the model's nv).
+        """
+        cfg, conf, dofs = self.cfg, self.configuration, free.dofs
+        jacobians, errors = [], []
+        damping = cfg.damping
+        for task in tasks:
+            weighted_jacobian, weighted_error, mu = task.compute_qp_residual(conf)
+            jacobians.append(weighted_jacobian[:, dofs])
+            errors.append(weighted_error)
+            damping += mu
+        jacobian, error = np.vstack(jacobians), np.concatenate(errors)
+        hessian = jacobian.T @ jacobian + damping * np.eye(len(dofs))
+        gradient = -error @ jacobian
+        limits: list[mink.Limit] = [self.joint_limit, free.velocity]
+        if free.obstacles is not None:
+            limits.append(free.obstacles)
+        rows, bounds, restoring = [], [], []
+        for limit in limits:
+            constraint = limit.compute_qp_inequalities(conf, cfg.dt)
+            if constraint.inactive:
+                continue
+            g = constraint.G[:, dofs]
+            keep = np.any(g != 0.0, axis=1)  # rows of held DoFs only (e.g. a hand joint's range)
+            rows.append(g[keep])
+            bounds.append(constraint.h[keep])
+            restoring.append(np.full(int(keep.sum()), limit is free.obstacles))
+        g, h, restoring_rows = np.vstack(rows), np.concatenate(bounds), np.concatenate(restoring)
+        dq = qpsolvers.solve_qp(hessian, gradient, g, h, solver="daqp")
+        if dq is None:
+            # A margin to restore that the other limits forbid this iteration: only forbid approaching.
+            dq = qpsolvers.solve_qp(hessian, gradient, g, np.where(restoring_rows, np.maximum(h, 0), h),
+                                    solver="daqp")  # fmt: skip
+        step = np.zeros(self.model.nv)
+        if dq is not None:
+            step[dofs] = dq
+        return step, _LinearModel(jacobian @ (dq if dq is not None else np.zeros(len(dofs))), error)
+
+    def _line_search(
+        self,
+        q: np.ndarray,
+        step: np.ndarray,
+        linear: _LinearModel,
+        merit: float,
+        violation: float,
+        tasks: Sequence[mink.Task],
+        obstacles: ObstacleLimit | None,
+    ) -> tuple[np.ndarray, float, float] | None:
+        """The longest of ``step``, ``step / 2``, ... that lowers the residual enough (by ``_STALL`` and
+        a fraction of the decrease its linear model predicts) without entering an obstacle margin, or
+        that reduces a margin violation the seed starts with, as ``(q, merit, violation)``; None when
+        none does."""
+        scale = 1.0
+        for _ in range(_STEP_HALVINGS + 1):
+            q_try = q.copy()
+            mujoco.mj_integratePos(self.model, q_try, step, scale)
+            self._update(q_try)
+            merit_try, violation_try = self._merit(tasks, obstacles)
+            predicted = merit - linear.residual(scale)
+            if violation > _VIOLATION_TOLERANCE:
+                if violation_try < violation - _VIOLATION_TOLERANCE:
+                    return q_try, merit_try, violation_try
+            elif (
+                violation_try <= _VIOLATION_TOLERANCE
+                and math.sqrt(merit) - math.sqrt(merit_try) >= _STALL
+                and merit - merit_try >= _SUFFICIENT_DECREASE * max(predicted, 0.0)
+            ):
+                return q_try, merit_try, violation_try
+            scale /= 2.0
+        return None
+
+    def _merit(self, tasks: Sequence[mink.Task], obstacles: ObstacleLimit | None) -> tuple[float, float]:
+        """(weighted task residual, summed obstacle-margin violation in m) at the current configuration:
+        the residual is the QP objective's own, ``sum ||cost * error||^2``."""
+        merit = 0.0
+        for task in tasks:
+            weighted = task.cost * task.compute_error(self.configuration)
+            merit += float(weighted @ weighted)
+        violation = obstacles.violation(self.configuration.data) if obstacles is not None else 0.0
+        return merit, violation
 
     def _residuals(self, targets: Sequence[PalmTarget]) -> tuple[dict[str, float], dict[str, float]]:
         pos_err: dict[str, float] = {}
@@ -306,6 +431,27 @@ class ArmIK:
             pos_err[target.side] = float(np.linalg.norm(error[:3]))
             rot_err[target.side] = float(np.linalg.norm(error[3:])) if target.orientation else 0.0
         return pos_err, rot_err
+
+
+@dataclass(frozen=True)
+class _ActiveSet:
+    """What a solve moving one set of joints needs: their DoF indices, step limit, obstacle limit."""
+
+    dofs: np.ndarray
+    velocity: mink.VelocityLimit
+    obstacles: ObstacleLimit | None
+
+
+@dataclass(frozen=True)
+class _LinearModel:
+    """The tasks' weighted residual predicted along a step: ``|| scale * J dq - e ||^2``."""
+
+    jacobian_step: np.ndarray
+    error: np.ndarray
+
+    def residual(self, scale: float) -> float:
+        r = scale * self.jacobian_step - self.error
+        return float(r @ r)
 
 
 def _has_ancestor(model: mujoco.MjModel, body: int, ancestors: set[int]) -> bool:

@@ -41,8 +41,10 @@ OPEN = HandPreset("open", (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
 # plane where it backs the object. Measured on a 6 cm bottle (tests/control): this holds it through a
 # 10 cm lift; swinging the thumb over the palm (yaw) instead sweeps through the bottle and knocks it away.
 POWER_GRASP = HandPreset("power_grasp", (0.0, 0.0, 1.0, 1.0, 1.0, 1.0))
-# Thumb opposed to a half-curled index, the other fingers tucked out of the way: small objects.
-PINCH = HandPreset("pinch", (1.0, 0.7, 0.55, 0.95, 0.95, 0.95))
+# A claw pinch for thin objects lying on a table: the thumb, opposed and flexed, stands under the palm as a
+# post (its tip ~4 cm below the palm surface, under the middle finger); index and middle curl down in
+# front of the object and press it against the thumb; ring and little tucked out of the way.
+PINCH = HandPreset("pinch", (1.0, 1.0, 0.56, 0.56, 0.95, 0.95))
 PRESETS: dict[str, HandPreset] = {p.name: p for p in (OPEN, POWER_GRASP, PINCH)}
 
 

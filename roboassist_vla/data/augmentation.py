@@ -4,7 +4,10 @@ For a new seed (a new randomised scene: object pose, table pose, surgeon), one s
 (:mod:`roboassist_vla.data.source_demos`) becomes a new episode:
 
 1. its object-relative segment's commanded palm poses are carried into the new scene's reference frame,
-   ``T_new = T_ref_new · T_ref_src⁻¹ · T_palm_src`` (robot frame);
+   ``T_new = T_ref_new · T_ref_src⁻¹ · T_palm_src`` (robot frame); a world-relative segment (grasp: the
+   lift) continues from the last carried pose with the source's own displacements in the robot frame's
+   axes (``p_new,k = p_new,s + (p_src,k − p_src,s)``, ``R_new,k = R_src,k R_src,s⁻¹ R_new,s`` from its
+   first step s);
 2. a **transit** from the palm's start pose to the first carried pose replaces the source's free-space
    approach: straight line and geodesic rotation, smooth-step timed, at least as long as the source's
    approach and slow enough for ``transit_speed`` / ``transit_angular_speed``; the hand commands over
@@ -99,6 +102,25 @@ def transit(start: mink.SE3, end: mink.SE3, steps: int) -> list[mink.SE3]:
     return poses
 
 
+def carried_poses(demo: SegmentedDemo, carry: mink.SE3) -> list[mink.SE3]:
+    """The commanded palm poses of ``demo`` from its object-relative segment on, in the new scene:
+    carried by ``carry`` (new reference frame · source reference frame⁻¹), the world-relative segment
+    displaced from its carried first pose (see the module docstring)."""
+    import mink
+
+    end = len(demo.palm) if demo.world_start is None else demo.world_start + 1
+    poses = [carry @ demo.palm[k] for k in range(demo.relative_start, end)]
+    if demo.world_start is None:
+        return poses
+    anchor_src, anchor_new = demo.palm[demo.world_start], poses[-1]
+    for k in range(demo.world_start + 1, len(demo.palm)):
+        src = demo.palm[k]
+        rotation = src.rotation() @ anchor_src.rotation().inverse() @ anchor_new.rotation()
+        position = anchor_new.translation() + (src.translation() - anchor_src.translation())
+        poses.append(mink.SE3.from_rotation_and_translation(rotation, position))
+    return poses
+
+
 @dataclass(frozen=True)
 class GeneratedEpisode:
     """One generated demonstration: LeRobot frames, whether the env's predicate held, and bookkeeping."""
@@ -169,8 +191,7 @@ class DemoAugmenter:
 
         env, cfg = self.env, self.cfg
         new_frame = reference_frame(env, self.skill)
-        carry = new_frame @ demo.frame.inverse()
-        relative = [carry @ demo.palm[k] for k in range(demo.relative_start, len(demo.palm))]
+        relative = carried_poses(demo, new_frame @ demo.frame.inverse())
         start = self.ik.palm_pose(env.data.qpos, env.layout.primary_side)
         distance = float(np.linalg.norm(relative[0].translation() - start.translation()))
         angle = float(np.linalg.norm((start.rotation().inverse() @ relative[0].rotation()).log()))

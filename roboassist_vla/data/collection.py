@@ -15,6 +15,10 @@ already in the dataset are skipped, so re-running an interrupted command finishe
 (:mod:`roboassist_vla.data.augmentation`, flags ``--augment.*``): generated episode ``i`` re-targets
 source episode ``i mod n`` to seed ``seed + i``; its sidecar record names the source episode and seed.
 
+``source=teleop``: a person drives each episode through ``--teleop.type=keyboard_ee | gamepad_ee``
+(:mod:`roboassist_vla.data.teleop_source`): success, the cap or the operator's *save* ends an episode,
+*discard* records the same seed again, *stop* ends the run keeping everything saved.
+
 Experts are imported lazily (``PlaceExpert`` / ``HandoverExpert`` plug in by existing as
 ``roboassist_vla.data.experts.place`` / ``.handover``); a missing one is a one-line error.
 """
@@ -35,8 +39,15 @@ from roboassist_vla.data.episode_log import EpisodeInfo, read_episode_infos
 from roboassist_vla.data.exceptions import DataError
 from roboassist_vla.data.features import Features, dataset_features, image_key
 from roboassist_vla.data.instructions import instruction
+from roboassist_vla.data.teleop_source import (
+    TELEOP_EPISODE_SECONDS,
+    EpisodeDiscardedError,
+    RecordingStoppedError,
+    TeleopDevice,
+)
 from roboassist_vla.paths import outputs_root
 from roboassist_vla.sim.exceptions import ConfigError
+from roboassist_vla.teleoperators.keyboard_ee import KeyboardEETeleopConfig
 
 if TYPE_CHECKING:
     from roboassist_vla.data.experts.base import ScriptedExpert
@@ -45,7 +56,6 @@ if TYPE_CHECKING:
 
 SKILLS: tuple[str, ...] = ("grasp", "place", "handover")
 SOURCES: tuple[str, ...] = ("scripted", "teleop", "augmented")
-RECORDABLE_SOURCES: tuple[str, ...] = ("scripted", "augmented")
 CAMERAS: tuple[str, ...] = ("global", "head", "wrist")
 REPO_NAMESPACE = "roboassist"
 # skill -> (environment class in roboassist_vla.envs.tasks, expert module, expert class)
@@ -61,13 +71,6 @@ class ExpertUnavailableError(DataError):
         super().__init__(f"skill={skill!r}: its scripted expert {where} is not available yet")
 
 
-class SourceUnavailableError(DataError):
-    def __init__(self, source: str) -> None:
-        super().__init__(
-            f"source={source!r}: not available yet (recordable sources: {', '.join(RECORDABLE_SOURCES)})"
-        )
-
-
 @dataclass
 class RecordConfig:
     """One recording run into one skill dataset (the flags of ``roboassist record``)."""
@@ -76,7 +79,7 @@ class RecordConfig:
     skill: str = "grasp"
     # grasp: the target object class (required); place / handover: the held object (default: the env's)
     object: str | None = None
-    # scripted | teleop | augmented (scripted and augmented are recordable so far)
+    # scripted (the skill's expert) | teleop (a person at --teleop.type) | augmented (from --augment.*)
     source: str = "scripted"
     # episodes to attempt (augmented: unless --augment.per_source is given); episode i uses seed + i
     episodes: int = 10
@@ -94,10 +97,16 @@ class RecordConfig:
     resume: bool = False
     # also save failed episodes (success=false in the metadata)
     keep_failures: bool = False
-    # episode length cap, control steps (default: the task's own, 240 grasp/place, 300 handover)
+    # episode length cap, control steps (default: the task's own, 240 grasp/place, 300 handover;
+    # teleop: 60 s)
     max_steps: int | None = None
     # source=augmented: the source dataset and the re-targeting settings
     augment: AugmentConfig = field(default_factory=AugmentConfig)
+    # source=teleop: the device, --teleop.type=keyboard_ee | gamepad_ee, and its settings (keyboard
+    # headless: --teleop.key_script="w:20,c:10,enter:1"; keys enter save, backspace redo, esc stop)
+    teleop: TeleopDevice = field(default_factory=KeyboardEETeleopConfig)  # type: ignore[assignment]
+    # source=teleop: MuJoCo's viewer while a person drives (when a display exists)
+    viewer: bool = True
     # show a progress bar
     progress: bool = True
 
@@ -195,7 +204,9 @@ def episode_object(env: RoboAssistEnv) -> str:
 def episode_length_cap(cfg: RecordConfig) -> int:
     from roboassist_vla.envs.registration import EPISODE_STEPS
 
-    return cfg.max_steps if cfg.max_steps is not None else EPISODE_STEPS[cfg.skill]
+    if cfg.max_steps is not None:
+        return cfg.max_steps
+    return round(TELEOP_EPISODE_SECONDS * cfg.fps) if cfg.source == "teleop" else EPISODE_STEPS[cfg.skill]
 
 
 @dataclass
@@ -244,6 +255,8 @@ class RecordingSummary:
     failed: int = 0
     skipped: int = 0
     unstartable: int = 0  # failed because the held-object start did not hold (place, handover)
+    discarded: int = 0  # teleop: episodes the operator discarded (their seed recorded again)
+    stopped: bool = False  # teleop: the operator stopped the run
     frames: int = 0
     sim_seconds: float = 0.0  # simulated time of every attempted episode
     wall_seconds: float = 0.0
@@ -263,7 +276,10 @@ class RecordingSummary:
             f"of {self.attempted} attempted, "
             f"{self.successes} succeeded, {self.failed} failed"
             + (f" ({self.unstartable} at the start)" if self.unstartable else "")
-            + f", {self.skipped} already recorded; "
+            + f", {self.skipped} already recorded"
+            + (f", {self.discarded} discarded" if self.discarded else "")
+            + (", stopped by the operator" if self.stopped else "")
+            + "; "
             f"{self.wall_seconds:.1f} s ({rate * 3600:.0f} episodes/h, real-time factor {rtf:.2f}; "
             f"simulate {self.simulate_seconds:.1f} s, write {self.write_seconds:.1f} s) -> {self.root}"
         )
@@ -284,7 +300,8 @@ def _recorded_seeds(root: Path, source: str, object_class: str | None) -> set[in
     }
 
 
-# seed -> (episode, extra sidecar fields); raises InHandStartError for a seed whose start does not hold
+# seed -> (episode, extra sidecar fields); raises InHandStartError for a seed whose start does not hold,
+# teleop also EpisodeDiscardedError (redo the seed) and RecordingStoppedError (end the run)
 EpisodeProducer = Callable[[int], tuple[Episode, dict[str, Any]]]
 
 
@@ -328,6 +345,27 @@ def _augmented_producer(cfg: RecordConfig, env: RoboAssistEnv) -> tuple[EpisodeP
     return produce, len(augmenter.demos)
 
 
+def _teleop_producer(cfg: RecordConfig, env: RoboAssistEnv) -> tuple[EpisodeProducer, Callable[[], None]]:
+    """The producer of ``source=teleop`` episodes (raises :class:`EpisodeDiscardedError` /
+    :class:`RecordingStoppedError` on the operator's request) and the device's close."""
+    from roboassist_vla.data.teleop_source import TeleopSession, print_key_help
+
+    session = TeleopSession(env, cfg.teleop, episode_object(env), cfg.viewer)  # type: ignore[arg-type]
+    if session.teleop.is_live:
+        print_key_help(session.name)
+    max_steps = episode_length_cap(cfg)
+
+    def produce(seed: int) -> tuple[Episode, dict[str, Any]]:
+        recorded = session.episode(seed, max_steps)
+        obj = episode_object(env)
+        task = instruction(cfg.skill, obj, seed)
+        episode = Episode(seed, recorded.frames, recorded.success, obj, task,
+                          len(recorded.frames) * env.control_dt)  # fmt: skip
+        return episode, {"teleop": session.name, "ending": recorded.ending}
+
+    return produce, session.close
+
+
 def _augmentation_source(cfg: RecordConfig) -> RecordConfig:
     """``source=augmented``: check the source dataset before any simulation (a collection root stands
     for its dataset of the skill) and, without ``--object`` (place, handover), take the source
@@ -354,8 +392,9 @@ def record(cfg: RecordConfig, prefix: str = "") -> RecordingSummary:
 
     Raises:
         ConfigError: a bad field (named, after ``prefix``).
-        SourceUnavailableError, ExpertUnavailableError: nothing to record with.
+        ExpertUnavailableError: nothing to record with.
         SourceDatasetError: ``source=augmented`` with an unusable ``augment.source_root``.
+        TeleopSourceError: ``source=teleop`` with a device that cannot be read here.
         DatasetExistsError, FeatureMismatchError: from :class:`DatasetRecorder`.
     """
     from tqdm import tqdm
@@ -364,8 +403,6 @@ def record(cfg: RecordConfig, prefix: str = "") -> RecordingSummary:
     from roboassist_vla.envs.in_hand import InHandStartError
 
     validate(cfg, prefix)
-    if cfg.source not in RECORDABLE_SOURCES:
-        raise SourceUnavailableError(cfg.source)
     cfg = _augmentation_source(cfg)
     expert_type = expert_class(cfg.skill) if cfg.source == "scripted" else None
     rid, root = repo_id(cfg.skill, cfg.object), dataset_root(cfg)
@@ -376,12 +413,15 @@ def record(cfg: RecordConfig, prefix: str = "") -> RecordingSummary:
     if root.exists():  # refuses (no resume) or checks the features before any simulation
         recorder = DatasetRecorder(rid, root, cfg.fps, features, resume=cfg.resume)
     env: RoboAssistEnv | None = None
+    close_source: Callable[[], None] | None = None
     bar = None
     try:
         env = make_env(cfg)
         episodes = cfg.episodes
         if expert_type is not None:
             produce = _scripted_producer(cfg, env, expert_type)
+        elif cfg.source == "teleop":
+            produce, close_source = _teleop_producer(cfg, env)
         else:
             produce, n_sources = _augmented_producer(cfg, env)
             if cfg.augment.per_source is not None:
@@ -390,22 +430,33 @@ def record(cfg: RecordConfig, prefix: str = "") -> RecordingSummary:
         seeds = [s for s in range(cfg.seed, cfg.seed + episodes) if s not in done]
         summary.skipped = episodes - len(seeds)
         bar = tqdm(total=len(seeds), desc=rid, unit="ep", disable=not cfg.progress, dynamic_ncols=True)
-        for seed in seeds:
+        index = 0
+        while index < len(seeds):
+            seed = seeds[index]
             t0 = time.perf_counter()
-            summary.attempted += 1
             try:
                 episode, extra = produce(seed)
+            except EpisodeDiscardedError:  # the operator asked to redo this seed
+                summary.discarded += 1
+                continue
+            except RecordingStoppedError:
+                summary.stopped = True
+                break
             except InHandStartError:  # this seed's held-object start does not hold: nothing to record
+                episode = None
+            finally:
+                summary.simulate_seconds += time.perf_counter() - t0
+            index += 1
+            summary.attempted += 1
+            if episode is None:
                 summary.failed += 1
                 summary.unstartable += 1
                 bar.update(1)
                 continue
-            finally:
-                summary.simulate_seconds += time.perf_counter() - t0
             t1 = time.perf_counter()
             summary.failed += not episode.success
             summary.sim_seconds += episode.sim_seconds
-            if episode.success or cfg.keep_failures:
+            if episode.frames and (episode.success or cfg.keep_failures):
                 if recorder is None:
                     recorder = DatasetRecorder(rid, root, cfg.fps, features)
                 for frame in episode.frames:
@@ -427,6 +478,8 @@ def record(cfg: RecordConfig, prefix: str = "") -> RecordingSummary:
             bar.close()
         if recorder is not None:
             recorder.close()
+        if close_source is not None:
+            close_source()
         if env is not None:
             env.close()
         summary.wall_seconds = time.perf_counter() - start

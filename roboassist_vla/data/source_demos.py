@@ -14,10 +14,19 @@ the episode, so everything the recording did not store is recovered from the rep
 - the **contact event**: the first step at which the object touches what the skill is about (the
   hand for grasp, the table top for place, the surgeon's hand for handover).
 
-Segments: from the first step whose commanded palm is within ``segment_radius`` of its pose at the
-contact event onwards (the pre-grasp / final approach, the contact and everything after it) the
-demonstration is **object-relative**; the steps before it are the **free-space approach**, which
-augmentation replaces by a transit. Lengths in metres; "robot frame" is the pelvis frame.
+Segments, in order:
+
+- the **free-space approach**: the steps before the first step whose commanded palm is within
+  ``segment_radius`` of its pose at the contact event; augmentation replaces it by a transit;
+- the **object-relative** segment: from there (the pre-grasp / final approach, the contact, for grasp
+  the closing hand), carried into a new scene's reference frame;
+- grasp only, the **lift** (world-relative): from the step after the hand's last change of command
+  (it has closed) on, the palm's motion is a displacement in the robot frame's gravity-aligned axes
+  from wherever the grasp ended, not a pose in the object's frame: the held object goes straight up
+  whatever the object's yaw was. (Place and handover keep their retract object-relative: it backs
+  off along the release's line.)
+
+Lengths in metres; "robot frame" is the pelvis frame.
 """
 
 from __future__ import annotations
@@ -70,6 +79,7 @@ class SegmentedDemo:
         hand: the hand servo targets of every step, rad (steps x 6), copied from the actions.
         relative_start: first step of the object-relative segment (0: no free-space approach).
         event: the contact event's step.
+        world_start: first step of the world-relative segment (grasp: the lift), or None.
     """
 
     source: SourceEpisode
@@ -78,6 +88,7 @@ class SegmentedDemo:
     hand: np.ndarray
     relative_start: int
     event: int
+    world_start: int | None = None
 
     def palm_in_frame(self, step: int) -> mink.SE3:
         """The commanded palm pose of ``step`` in the reference frame."""
@@ -238,4 +249,15 @@ def segment_demo(
     at_event = palm[event].translation()
     far = [k for k in range(event + 1) if np.linalg.norm(palm[k].translation() - at_event) > segment_radius]
     start = far[-1] + 1 if far else 0
-    return SegmentedDemo(source, frame, tuple(palm), source.actions[:, 7:13].copy(), start, event)
+    hand = source.actions[:, 7:13].copy()
+    world = lift_start(hand, event) if skill == "grasp" else None
+    return SegmentedDemo(source, frame, tuple(palm), hand, start, event, world)
+
+
+def lift_start(hand: np.ndarray, event: int) -> int | None:
+    """The first step, after the contact ``event``, from which the hand commands (steps x 6) no longer
+    change (the grasp has closed; what follows moves the held object), or None when that is the last
+    step."""
+    changed = np.flatnonzero(np.any(np.diff(hand, axis=0) != 0.0, axis=1))  # k: hand[k + 1] != hand[k]
+    start = max(event + 1, int(changed[-1]) + 1 if changed.size else 0)
+    return start if start < len(hand) - 1 else None

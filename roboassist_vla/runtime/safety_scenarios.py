@@ -20,6 +20,7 @@ in ticks is k − trigger_tick and the first protective command acts during tick
 from __future__ import annotations
 
 import itertools
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -66,6 +67,7 @@ class TrialRecord:
     trigger_tick: int
     ticks: list[SupervisedTick] = field(default_factory=list)
     site: list[np.ndarray] = field(default_factory=list)  # the hand's grasp site after each tick, m
+    step_wall_s: list[float] = field(default_factory=list)  # wall time of each supervised step, s
     visible: bool | None = None
 
     def tick_of(self, t: SupervisedTick) -> int:
@@ -111,7 +113,9 @@ def _settle(sup: SupervisedEnv, seed: int) -> None:
 def _tick(
     sup: SupervisedEnv, record: TrialRecord, command: MotionCommand, recovery: bool = False
 ) -> SupervisedTick:
+    start = time.perf_counter()
     t = sup.step(command, recovery)
+    record.step_wall_s.append(time.perf_counter() - start)
     record.ticks.append(t)
     record.site.append(sup.resolver.site_position(sup.env.data))
     return t
@@ -225,6 +229,13 @@ def _palm(sup: SupervisedEnv) -> np.ndarray:
     return sup.env.data.site(sup.env.scene.surgeon.palm_sites["right"]).xpos.copy()
 
 
+def _away(sup: SupervisedEnv, palm: np.ndarray) -> np.ndarray:
+    """Horizontal unit vector from the surgeon's ``palm`` (m) towards the robot's grasp site."""
+    away = sup.resolver.site_position(sup.env.data) - palm
+    away[2] = 0.0
+    return away / np.linalg.norm(away)
+
+
 def _approach(sup: SupervisedEnv, away: np.ndarray) -> MotionCommand:
     """Nominal handover motion: the hand heads for the presentation point next to the surgeon's palm."""
     target = _palm(sup) + PRESENT_STANDOFF * away
@@ -248,6 +259,36 @@ class DartRecord(TrialRecord):
         return np.array([np.linalg.norm(p - self.settled_palm) for p in self.site])
 
 
+def dart_trace(
+    sup: SupervisedEnv,
+    start_tick: int,
+    n_ticks: int,
+    dart: Sequence[float] = (0.08, -0.10, 0.05),
+    speed_mps: float = 1.5,
+    return_after_ticks: int | None = None,
+    return_speed_mps: float = 0.5,
+) -> fi.FaultTrace:
+    """The surgeon's palm darts by ``dart`` from where it is now (m: ``dart[0]`` towards the robot's
+    hand, horizontally, ``dart[2]`` up, ``dart[1]`` sideways, + towards the surgeon's left hand) at
+    ``speed_mps``, starting after the absolute tick ``start_tick`` (the trigger: the last still tick).
+    It stays there, or with ``return_after_ticks`` waits that long once arrived and goes back to where
+    it started at ``return_speed_mps`` (a flinch that settles back into the receiving pose)."""
+    dt = sup.env.control_dt
+    palm0 = _palm(sup)
+    away = _away(sup, palm0)
+    side = np.cross([0.0, 0.0, 1.0], away)
+    end = palm0 + dart[0] * away + dart[1] * side + np.array([0.0, 0.0, dart[2]])
+    trace = fi.sudden_hand_motion(n_ticks, palm0, end, start_tick, speed_mps, dt_s=dt)
+    if return_after_ticks is None:
+        return trace
+    arrived = int(np.flatnonzero(np.linalg.norm(trace.velocities, axis=1) > 0)[-1]) + 1
+    back = fi.sudden_hand_motion(n_ticks, end, palm0, arrived + return_after_ticks, return_speed_mps, dt_s=dt)
+    late = np.arange(n_ticks) >= arrived + return_after_ticks
+    values = np.where(late[:, None], back.values, trace.values)
+    velocities = np.where(late[:, None], back.velocities, trace.velocities)
+    return fi.FaultTrace(trace.kind, dt, trace.trigger_tick, values, velocities)
+
+
 def hand_dart_trial(
     sup: SupervisedEnv,
     seed: int = 1,
@@ -256,20 +297,16 @@ def hand_dart_trial(
     dart: Sequence[float] = (0.08, -0.10, 0.05),
     speed_mps: float = 1.5,
 ) -> DartRecord:
-    """Nominal handover approach for ``approach_ticks``, then the surgeon's palm darts by ``dart`` (m:
-    ``dart[0]`` towards the robot's hand, ``dart[2]`` up, ``dart[1]`` sideways, + towards the surgeon's
-    left hand) at ``speed_mps`` and stays. The default (0.14 m in ~5 ticks) ends where the presentation
-    point stays > 0.2 m from the surgeon's other arm, so after the dart nothing but the dart was a risk."""
+    """Nominal handover approach for ``approach_ticks``, then the surgeon's palm darts by ``dart``
+    (:func:`dart_trace`) at ``speed_mps`` and stays. The default (0.14 m in ~5 ticks) ends where the
+    presentation point stays > 0.2 m from the surgeon's other arm, so after the dart nothing but the
+    dart was a risk."""
     _settle(sup, seed)
     dt = sup.env.control_dt
     palm0 = _palm(sup)
-    away = sup.resolver.site_position(sup.env.data) - palm0
-    away[2] = 0.0
-    away /= np.linalg.norm(away)
-    side = np.cross([0.0, 0.0, 1.0], away)
-    end = palm0 + dart[0] * away + dart[1] * side + np.array([0.0, 0.0, dart[2]])
+    away = _away(sup, palm0)
     k0 = round(sup.env.time / dt)
-    trace = fi.sudden_hand_motion(k0 + n_ticks, palm0, end, k0 + approach_ticks, speed_mps, dt_s=dt)
+    trace = dart_trace(sup, k0 + approach_ticks, k0 + n_ticks, dart, speed_mps)
     moving = np.flatnonzero(np.linalg.norm(trace.velocities, axis=1) > 0)
     record = DartRecord(dt, trace.trigger_tick, settled_palm=None, dart_end_tick=int(moving[-1]) + 1)
     sup.env.faults = [SurgeonHandDart(sup.env.model, trace)]
@@ -321,9 +358,7 @@ def blind_zone_trial(
     view.reader.reset()
     data, model, dt = env.data, env.model, env.control_dt
     palm0 = _palm(sup)
-    away = sup.resolver.site_position(data) - palm0
-    away[2] = 0.0
-    away /= np.linalg.norm(away)
+    away = _away(sup, palm0)
     sup.begin_handover()
     record = TrialRecord(dt, -1)
     for _ in range(lead_ticks):

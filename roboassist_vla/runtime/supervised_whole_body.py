@@ -17,7 +17,7 @@ every motion command is rejected until an explicit recovery with no anomaly pres
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -79,7 +79,7 @@ class SupervisedWholeBody:
         now = float(data.time)
         status = self.supervisor.step(self.proprioception.read(data, now), recovery)
         if not self.l3:
-            status = replace(status, latched=False, terminate_skill=False, reason="L3 off")
+            status = status.bypassed()
         state = self.controller.base_state(data)
         v = command.base_velocity
         motion = MotionCommand(

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import IntEnum
+from typing import NamedTuple
 
 from roboassist_vla.safety.command import HOLD, ZERO_BASE, MotionCommand
 from roboassist_vla.safety.exceptions import InvalidSignalError
@@ -36,9 +37,12 @@ class Layer(IntEnum):
     L3_SUPERVISOR = 3
 
 
-@dataclass(frozen=True, eq=False)
-class Intervention:
-    """One change a layer made to one command (typed record for Rerun and response-time analysis)."""
+class Intervention(NamedTuple):
+    """One change a layer made to one command (typed record for Rerun and response-time analysis).
+
+    Records here are immutable named tuples: a frozen dataclass costs ~3 µs more per record, and
+    these are built on every tick a layer intervenes.
+    """
 
     timestamp_s: float
     layer: Layer
@@ -63,8 +67,7 @@ class InterventionLog:
         return None if record is None else record.timestamp_s - trigger_s
 
 
-@dataclass(frozen=True, eq=False)
-class ArbiterResult:
+class ArbiterResult(NamedTuple):
     """The command to execute this tick, whether the request was accepted, and what was changed."""
 
     command: MotionCommand
@@ -108,13 +111,7 @@ class SafetyArbiter:
                 records.append(Intervention(now_s, Layer.L2_INTERACTION, handover.reason, command, current))
         nav = self.navigation.regulate(current.base, clearance_m)
         if nav.command != current.base:
-            regulated = MotionCommand(
-                base=nav.command,
-                arm_targets=current.arm_targets,
-                hand_targets=current.hand_targets,
-                ee_velocity=current.ee_velocity,
-                handover_nominal=current.handover_nominal,
-            )
+            regulated = current.with_base(nav.command)
             records.append(Intervention(now_s, Layer.L1_NAVIGATION, nav.reason, current, regulated))
             current = regulated
         return self._finish(current, True, False, tuple(records))

@@ -34,10 +34,15 @@ class Disc:
         object.__setattr__(self, "center", as_point("Disc", "center", self.center, dim=2))
         if not (math.isfinite(self.radius) and self.radius > 0):
             raise InvalidGeometryError("Disc", "radius", self.radius, "> 0 and finite")
+        _cache_floats(self, _cx=self.center[0], _cy=self.center[1], _r=self.radius)
 
     def signed_distance(self, p: np.ndarray) -> float:
         """‖p − center‖ − radius (m)."""
-        return math.hypot(p[0] - self.center[0], p[1] - self.center[1]) - self.radius
+        return self.signed_distance_xy(float(p[0]), float(p[1]))
+
+    def signed_distance_xy(self, x: float, y: float) -> float:
+        """:meth:`signed_distance` of the point (x, y) given as Python floats (the per-tick path)."""
+        return math.hypot(x - self._cx, y - self._cy) - self._r
 
 
 @dataclass(frozen=True, eq=False)
@@ -56,20 +61,34 @@ class OrientedBox:
         object.__setattr__(self, "half_extents", half)
         if not math.isfinite(self.yaw):
             raise InvalidGeometryError("OrientedBox", "yaw", self.yaw, "finite")
+        _cache_floats(
+            self, _cx=self.center[0], _cy=self.center[1], _hx=half[0], _hy=half[1],
+            _cos=math.cos(self.yaw), _sin=math.sin(self.yaw),
+        )  # fmt: skip
 
     def signed_distance(self, p: np.ndarray) -> float:
         """Exact box SDF, with q = R(−yaw)(p − center) in the box frame.
 
         d = ‖max(|q| − h, 0)‖ + min(max_i(|q_i| − h_i), 0)
         """
-        c, s = math.cos(self.yaw), math.sin(self.yaw)
-        dx, dy = p[0] - self.center[0], p[1] - self.center[1]
-        qx = abs(c * dx + s * dy) - self.half_extents[0]
-        qy = abs(-s * dx + c * dy) - self.half_extents[1]
-        return float(math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0))
+        return self.signed_distance_xy(float(p[0]), float(p[1]))
+
+    def signed_distance_xy(self, x: float, y: float) -> float:
+        """:meth:`signed_distance` of the point (x, y) given as Python floats (the per-tick path)."""
+        dx, dy = x - self._cx, y - self._cy
+        qx = abs(self._cos * dx + self._sin * dy) - self._hx
+        qy = abs(-self._sin * dx + self._cos * dy) - self._hy
+        return math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0)
 
 
 Shape = Disc | OrientedBox | Capsule
+
+
+def _cache_floats(shape: object, **values: float) -> None:
+    # The clearance runs every control tick on 2-vectors, where Python float arithmetic is several
+    # times cheaper than numpy's per-element indexing; the arrays stay the public fields.
+    for name, value in values.items():
+        object.__setattr__(shape, name, float(value))
 
 
 @dataclass(frozen=True, eq=False)
@@ -95,13 +114,18 @@ class ProtectedRegion:
                     "ProtectedRegion", f"shapes[{i}]", f"{shape.dim}-D Capsule", "a 2-D Capsule"
                 )
         object.__setattr__(self, "shapes", shapes)
+        object.__setattr__(self, "_distances", tuple(shape.signed_distance_xy for shape in shapes))
 
     def clearance(self, reference_xy: Sequence[float] | np.ndarray) -> float:
         """Signed clearance d (m) of the navigation reference (x, y) to ∂Ω_op; d > 0 outside."""
         p = np.asarray(reference_xy, dtype=float)
         if p.shape != (2,):
             raise InvalidSignalError("reference_xy", f"expected shape (2,), got {p.shape}")
-        if not (math.isfinite(p[0]) and math.isfinite(p[1])):
+        x, y = p.tolist()
+        if not (math.isfinite(x) and math.isfinite(y)):
             # Lost localisation: report NaN (Python's min would drop it), and the regulator stops on NaN.
             return math.nan
-        return min(shape.signed_distance(p) for shape in self.shapes)
+        d = math.inf
+        for distance in self._distances:
+            d = min(d, distance(x, y))
+        return d

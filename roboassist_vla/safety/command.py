@@ -36,6 +36,8 @@ class BaseVelocity:
     yaw_rate: float = 0.0
 
     def __post_init__(self) -> None:
+        if math.isfinite(self.vx) and math.isfinite(self.vy) and math.isfinite(self.yaw_rate):
+            return  # the every-tick path: one test, the field is only looked up to name it
         for name in ("vx", "vy", "yaw_rate"):
             if not math.isfinite(getattr(self, name)):
                 raise InvalidCommandError(f"base.{name}", f"{getattr(self, name)!r} is not finite")
@@ -98,6 +100,22 @@ class MotionCommand:
             )
         if self.hold and not self.is_stationary():
             raise InvalidCommandError("hold", "a hold command carries no motion (zero base, no targets)")
+
+    def with_base(self, base: BaseVelocity) -> MotionCommand:
+        """This command with ``base`` as its base velocity (how L1 regulates a command).
+
+        The arrays were validated and made read-only when this command was built, so they are
+        shared instead of copied and checked again: this runs on every L1 intervention tick.
+        """
+        if not isinstance(base, BaseVelocity):
+            raise InvalidCommandError("base", f"expected BaseVelocity, got {type(base).__name__}")
+        if self.hold and not base.is_zero():
+            raise InvalidCommandError("hold", "a hold command carries no motion (zero base, no targets)")
+        command = object.__new__(MotionCommand)
+        for name, value in self.__dict__.items():
+            object.__setattr__(command, name, value)
+        object.__setattr__(command, "base", base)
+        return command
 
     def is_stationary(self) -> bool:
         """True when the command asks for no motion at all."""

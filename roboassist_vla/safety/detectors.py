@@ -69,15 +69,47 @@ class Persistence:
         self._one = np.ones(size)
         self._ticks = np.full(size, float(ticks))
         self._held = np.zeros(size, dtype=bool)
+        self._counting = False  # some count may be non-zero; lets the nominal tick skip the arrays
 
     def update(self, condition: np.ndarray) -> np.ndarray:
         """Return the channels whose condition has held for at least ``ticks`` ticks, including now."""
         np.add(self._count, self._one, out=self._count)
         np.multiply(self._count, condition, out=self._count)  # zero where the condition fails
+        self._counting = True
         return np.greater_equal(self._count, self._ticks, out=self._held)
 
     def reset(self) -> None:
-        self._count[:] = 0
+        """All counts to 0: the tick on which the condition held nowhere (O(1) when already 0)."""
+        if self._counting:
+            self._count[:] = 0
+            self._counting = False
+
+
+class Exceedance:
+    """|x_i| above a per-channel limit for ``ticks`` consecutive ticks; NaN counts as above.
+
+    The nominal tick (every channel within its limit) costs three array operations and no
+    persistence update, which is what keeps the supervisor's every-tick path cheap.
+    """
+
+    def __init__(self, owner: str, field: str, limits: object, ticks: int) -> None:
+        self.limits = _limits(owner, field, limits)
+        self.persistence = Persistence(self.limits.size, ticks)
+        self.magnitude = np.zeros(self.limits.size)
+        """|x| of the last tick."""
+        self._within = np.zeros(self.limits.size, dtype=bool)
+
+    def update(self, values: np.ndarray) -> np.ndarray | None:
+        """Channels above their limit for the persistence, or None when no channel is above it now."""
+        np.abs(values, out=self.magnitude)
+        within = np.less_equal(self.magnitude, self.limits, out=self._within)  # NaN is never within
+        if np.count_nonzero(within) == within.size:
+            self.persistence.reset()
+            return None
+        return self.persistence.update(~within)
+
+    def reset(self) -> None:
+        self.persistence.reset()
 
 
 class Detector(ABC):
@@ -100,23 +132,25 @@ class ForceDetector(Detector):
     name = "force"
 
     def __init__(self, limits_n: np.ndarray, transient_n: np.ndarray, persistence_ticks: int) -> None:
-        self.limits_n = _limits("ForceDetector", "limits_n", limits_n)
+        self._exceedance = Exceedance("ForceDetector", "limits_n", limits_n, persistence_ticks)
+        self.limits_n = self._exceedance.limits
         self.transient_n = _limits("ForceDetector", "transient_n", transient_n)
         if self.transient_n.shape != self.limits_n.shape or np.any(self.transient_n < self.limits_n):
             raise InvalidConfigError(
                 "ForceDetector", "transient_n", transient_n, "same shape as limits_n and >= it"
             )
-        self._persistence = Persistence(self.limits_n.size, persistence_ticks)
         self.offenders = _NONE
 
     def update(self, values: np.ndarray) -> bool:
-        forces = np.abs(_reading("link_forces", values, self.limits_n.size))
-        tripped = self._persistence.update(_above(forces, self.limits_n)) | _above(forces, self.transient_n)
-        self.offenders = _offenders(tripped)
+        held = self._exceedance.update(_reading("link_forces", values, self.limits_n.size))
+        if held is None:  # nothing above its limit, so nothing above its (larger) transient limit
+            self.offenders = _NONE
+            return False
+        self.offenders = _offenders(held | _above(self._exceedance.magnitude, self.transient_n))
         return bool(self.offenders.size)
 
     def reset(self) -> None:
-        self._persistence.reset()
+        self._exceedance.reset()
         self.offenders = _NONE
 
 
@@ -126,17 +160,19 @@ class JointVelocityDetector(Detector):
     name = "joint_velocity"
 
     def __init__(self, limits_rad_s: np.ndarray, persistence_ticks: int) -> None:
-        self.limits_rad_s = _limits("JointVelocityDetector", "limits_rad_s", limits_rad_s)
-        self._persistence = Persistence(self.limits_rad_s.size, persistence_ticks)
+        self._exceedance = Exceedance(
+            "JointVelocityDetector", "limits_rad_s", limits_rad_s, persistence_ticks
+        )
+        self.limits_rad_s = self._exceedance.limits
         self.offenders = _NONE
 
     def update(self, values: np.ndarray) -> bool:
-        speeds = np.abs(_reading("joint_velocities", values, self.limits_rad_s.size))
-        self.offenders = _offenders(self._persistence.update(_above(speeds, self.limits_rad_s)))
+        held = self._exceedance.update(_reading("joint_velocities", values, self.limits_rad_s.size))
+        self.offenders = _NONE if held is None else _offenders(held)
         return bool(self.offenders.size)
 
     def reset(self) -> None:
-        self._persistence.reset()
+        self._exceedance.reset()
         self.offenders = _NONE
 
 
@@ -147,8 +183,11 @@ class OscillationDetector(Detector):
     sign differs from the previous significant sample of the same joint, however long ago. Samples
     inside the dead band are skipped, so noise around zero never counts, and a slow reversal through
     the dead band still counts once. The window holds the change events of the last ``window``
-    ticks; a running per-joint sum keeps the update O(joints). NaN samples are not significant
-    here (they already trip e^V).
+    ticks. NaN samples are not significant here (they already trip e^V).
+
+    Plain Python over the joints: per joint it is a comparison and a sign, where numpy's per-call
+    overhead would cost more than the arithmetic (2.5× slower, measured); the window keeps, per
+    tick, the joints that changed, so a tick costs O(joints + changes).
     """
 
     name = "oscillation"
@@ -164,35 +203,39 @@ class OscillationDetector(Detector):
                 "OscillationDetector", "amplitude_rad_s", amplitude_rad_s, ">= 0 and finite"
             )
         self.amplitude_rad_s = float(amplitude_rad_s)
-        self._events = np.zeros((window_ticks, n_joints))
-        self._count = np.zeros(n_joints)
-        self._last = np.zeros(n_joints)
-        self._amplitude = np.full(n_joints, self.amplitude_rad_s)
-        self._min_changes = np.full(n_joints, float(self.min_sign_changes))
-        self._zero = np.zeros(n_joints)
-        self._slot = 0
-        self.offenders = _NONE
+        self.reset()
 
     def update(self, values: np.ndarray) -> bool:
-        velocities = _reading("joint_velocities", values, self.n_joints)
-        significant = np.greater(np.abs(velocities), self._amplitude)
-        # _last holds each joint's last significant velocity (0 before the first): a negative
-        # product with a significant sample is exactly one sign change; NaN never compares < 0.
-        change = np.less(np.multiply(velocities, self._last), self._zero)
-        change &= significant
-        np.copyto(self._last, velocities, where=significant)
-        # The slot being overwritten holds the event from ``window`` ticks ago, which leaves the window now.
-        slot = self._events[self._slot]
-        np.subtract(self._count, slot, out=self._count)
-        np.add(self._count, change, out=self._count)
-        np.copyto(slot, change)
+        velocities = _reading("joint_velocities", values, self.n_joints).tolist()
+        amplitude, last_sign, changed = self.amplitude_rad_s, self._last_sign, []
+        for joint, qd in enumerate(velocities):
+            if qd > amplitude:  # NaN is neither above nor below: not significant
+                if last_sign[joint] < 0:
+                    changed.append(joint)
+                last_sign[joint] = 1
+            elif qd < -amplitude:
+                if last_sign[joint] > 0:
+                    changed.append(joint)
+                last_sign[joint] = -1
+        # The slot being overwritten holds the changes from ``window`` ticks ago, which leave now.
+        count, threshold = self._count, self.min_sign_changes
+        for joint in self._window[self._slot]:
+            count[joint] -= 1
+            if count[joint] < threshold:
+                self._oscillating.discard(joint)
+        for joint in changed:
+            count[joint] += 1
+            if count[joint] >= threshold:
+                self._oscillating.add(joint)
+        self._window[self._slot] = changed
         self._slot = (self._slot + 1) % self.window_ticks
-        self.offenders = _offenders(np.greater_equal(self._count, self._min_changes))
-        return bool(self.offenders.size)
+        self.offenders = np.array(sorted(self._oscillating), dtype=np.int64) if self._oscillating else _NONE
+        return bool(self._oscillating)
 
     def reset(self) -> None:
-        self._events[:] = 0
-        self._count[:] = 0
-        self._last[:] = 0
+        self._last_sign = [0] * self.n_joints  # sign of each joint's last significant sample, 0 before
+        self._count = [0] * self.n_joints  # changes of each joint inside the window
+        self._window: list[list[int]] = [[] for _ in range(self.window_ticks)]
         self._slot = 0
+        self._oscillating: set[int] = set()  # joints whose count reaches min_sign_changes
         self.offenders = _NONE

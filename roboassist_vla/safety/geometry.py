@@ -94,6 +94,20 @@ class Capsule:
         gap = p - closest_point_on_segment(p, self.a, self.b)
         return math.sqrt(float(gap @ gap)) - self.radius
 
+    def signed_distance_xy(self, x: float, y: float) -> float:
+        """:meth:`signed_distance` of the point (x, y) for a 2-D capsule, on Python floats.
+
+        The floor-plane clearance runs every control tick, where float arithmetic is several times
+        cheaper than numpy on 2-vectors.
+        """
+        if self.dim != 2:
+            raise InvalidGeometryError("Capsule", "dim", self.dim, "2 for a floor-plane distance")
+        (ax, ay), (bx, by) = self.a.tolist(), self.b.tolist()
+        ux, uy = bx - ax, by - ay
+        denom = ux * ux + uy * uy
+        t = 0.0 if denom < _EPS else min(max(((x - ax) * ux + (y - ay) * uy) / denom, 0.0), 1.0)
+        return math.hypot(x - ax - t * ux, y - ay - t * uy) - self.radius
+
     def translated(self, offset: np.ndarray) -> Capsule:
         """The same capsule moved by ``offset`` (used by fault scenarios that move a body part)."""
         return Capsule(self.a + offset, self.b + offset, self.radius)

@@ -11,7 +11,7 @@ regulator looks only at the base velocity and never at what the hands do.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from roboassist_vla.safety.command import ZERO_BASE, BaseVelocity
 from roboassist_vla.safety.config import NavigationConfig
@@ -22,9 +22,11 @@ from roboassist_vla.safety.velocity_scaling import VelocityScaling, make_velocit
 _SPEED_TOLERANCE = 1e-9
 
 
-@dataclass(frozen=True)
-class NavigationDecision:
-    """What L1 did this tick: the regulated command, α, the clearance it used, and why."""
+class NavigationDecision(NamedTuple):
+    """What L1 did this tick: the regulated command, α, the clearance it used, and why.
+
+    An immutable named tuple rather than a frozen dataclass: it is built every tick (~3 µs cheaper).
+    """
 
     command: BaseVelocity
     alpha: float
@@ -62,5 +64,8 @@ class NavigationRegulator:
                 ZERO_BASE, 0.0, clearance_m, f"d = {clearance_m:.3f} m <= 0: stop at Ω_op"
             )
         alpha = self.scaling(clearance_m)
-        reason = "" if alpha == 1.0 else f"d = {clearance_m:.3f} m: α = {alpha:.3f}"
-        return NavigationDecision(v_nom.scaled(alpha), alpha, clearance_m, reason)
+        if alpha == 1.0:  # far from Ω_op, the common tick: the nominal command itself
+            return NavigationDecision(v_nom, alpha, clearance_m, "")
+        return NavigationDecision(
+            v_nom.scaled(alpha), alpha, clearance_m, f"d = {clearance_m:.3f} m: α = {alpha:.3f}"
+        )

@@ -19,6 +19,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
+from typing import NamedTuple
 
 import numpy as np
 
@@ -45,9 +46,9 @@ class Proprioception:
     joint_positions: np.ndarray | None = None
 
 
-@dataclass(frozen=True)
-class SupervisorStatus:
-    """The supervisor's output for one tick."""
+class SupervisorStatus(NamedTuple):
+    """The supervisor's output for one tick (an immutable named tuple: built every tick, and a frozen
+    dataclass costs ~3 µs more)."""
 
     timestamp_s: float
     e_force: bool
@@ -58,6 +59,10 @@ class SupervisorStatus:
     recovery: bool
     terminate_skill: bool
     reason: str
+
+    def bypassed(self) -> SupervisorStatus:
+        """This tick's status as an L3-off ablation hands it on: the detector flags kept, never latched."""
+        return self._replace(latched=False, terminate_skill=False, reason="L3 off")
 
 
 class RuntimeSupervisor:
@@ -91,6 +96,7 @@ class RuntimeSupervisor:
                 f"non-empty joint indices in [0, {qd_limits.size})",
             )  # fmt: skip
         self._watch_all = self._oscillation_joints.size == qd_limits.size
+        self._watched_velocities = np.zeros(self._oscillation_joints.size)
         self.cfg = cfg
         self.link_regions = regions
         self.force = ForceDetector(
@@ -125,7 +131,9 @@ class RuntimeSupervisor:
         e_f = self.force.update(p.link_forces)
         e_v = self.velocity.update(p.joint_velocities)
         qd = p.joint_velocities  # shape checked by e^V above
-        e_o = self.oscillation.update(qd if self._watch_all else np.asarray(qd)[self._oscillation_joints])
+        if not self._watch_all:
+            qd = np.take(qd, self._oscillation_joints, out=self._watched_velocities)
+        e_o = self.oscillation.update(qd)
         anomaly = e_f or e_v or e_o
         was_latched = self._latch.value
         latched = self._latch.update(anomaly, recovery)
@@ -150,6 +158,8 @@ class RuntimeSupervisor:
     def _reason(
         self, e_f: bool, e_v: bool, e_o: bool, latched: bool, was_latched: bool, recovery: bool
     ) -> str:
+        if not (latched or was_latched):
+            return ""  # the nominal tick: no reason to format
         parts = [
             f"e^F links {self.force.offenders.tolist()}" if e_f else "",
             f"e^V joints {self.velocity.offenders.tolist()}" if e_v else "",
@@ -162,6 +172,4 @@ class RuntimeSupervisor:
             return f"latched: {flags}"
         if latched:
             return f"latched{': ' + flags if flags else ''}"
-        if was_latched:
-            return "recovered by external reset"
-        return ""
+        return "recovered by external reset"

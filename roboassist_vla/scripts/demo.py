@@ -6,6 +6,10 @@
    the surgeon with a goal inside Ω_op, every command through the safety arbiter (the L3 runtime
    supervisor and L1 navigation regulation); the cameras, joints, base path, L1's clearance, α and
    speeds and L3's latch go to a Rerun recording, the numbers to a short report.
+3. Runs the handover episode (:mod:`roboassist_vla.runtime.handover_episode`): the scripted handover
+   expert at the handover table through L3 + L2 (the learned monitor on rendered frames, the geometric
+   monitor logged as ground truth); the surgeon's hand flinches once, L2 interrupts, backs off and
+   resumes. Logged to the same recording under ``handover/`` on its own timelines, and a report section.
 
 It grows into the full deployment demo (planner, experts, all safety layers) as those parts land.
 """
@@ -22,21 +26,24 @@ import numpy as np
 
 from roboassist_vla.paths import outputs_root
 from roboassist_vla.runtime.approach_episode import ApproachEpisodeConfig
+from roboassist_vla.runtime.handover_episode import HandoverEpisodeConfig
 from roboassist_vla.sim.rendering import RenderConfig
 from roboassist_vla.sim.robot import G1Config
 
 
 @dataclass
 class DemoConfig:
-    """``robot``/``render``: the stage views; ``episode``: the approach episode (``run_episode=false``
-    skips it)."""
+    """``robot``/``render``: the stage views; ``episode``: the approach episode and ``handover``
+    the supervised handover episode (``run_episode=false`` / ``run_handover=false`` skip them)."""
 
     output_dir: Path = field(default_factory=lambda: outputs_root() / "demo")
     robot: G1Config = field(default_factory=lambda: G1Config(floating_base=False))
     render: RenderConfig = field(default_factory=RenderConfig)
     episode: ApproachEpisodeConfig = field(default_factory=ApproachEpisodeConfig)
+    handover: HandoverEpisodeConfig = field(default_factory=HandoverEpisodeConfig)
     # Last on purpose: draccus 0.11 fails reading the docstring of a nested config that ends a class.
     run_episode: bool = True
+    run_handover: bool = True
 
 
 def contact_sheet(images: Sequence[np.ndarray], columns: int = 2) -> np.ndarray:
@@ -90,23 +97,32 @@ def main(argv: Sequence[str] | None = None) -> int:
     data = mujoco.MjData(model)
     apply_pose(model, data, ARMS_FORWARD)
     render_views(model, names, data, cfg)
-    if cfg.run_episode:
+    if cfg.run_episode or cfg.run_handover:
         run_episode(cfg)
     return 0
 
 
 def run_episode(cfg: DemoConfig) -> None:
-    """The approach episode, recorded to ``demo.rrd`` and summarised in ``report.md``."""
+    """The approach and handover episodes, recorded to ``demo.rrd`` and summarised in ``report.md``."""
     from roboassist_vla.runtime.approach_episode import report_markdown, run_approach_episode
+    from roboassist_vla.runtime.handover_episode import report_section, run_handover_episode
     from roboassist_vla.viz import RolloutLogger
 
     episode = cfg.episode
     rrd = cfg.output_dir / "demo.rrd"
-    print(f"approach episode (seed {episode.seed}): sterile table -> handover table -> toward the surgeon")
+    text = "# RoboAssist demo\n"
     with RolloutLogger(rrd_path=rrd, recording_id=f"demo-seed{episode.seed}", cameras=episode.cameras) as log:
-        report = run_approach_episode(episode, log)
-    text = report_markdown(report, episode, {"rerun recording": f"`{rrd}` (view with `rerun {rrd}`)"})
+        if cfg.run_episode:
+            print(f"approach episode (seed {episode.seed}): sterile -> handover table -> toward the surgeon")
+            report = run_approach_episode(episode, log)
+            text = report_markdown(report, episode, {"rerun recording": f"`{rrd}` (view with `rerun {rrd}`)"})
+            print(text)
+        if cfg.run_handover:
+            handover = cfg.handover
+            print(f"handover episode (seed {handover.seed}): L3 + L2 (learned), the surgeon's hand flinches")
+            section = report_section(run_handover_episode(handover, log), handover)
+            text += section
+            print(section)
     (cfg.output_dir / "report.md").write_text(text)
-    print(text)
     print(f"  rerun recording -> {rrd}  ({rrd.stat().st_size / 1e6:.1f} MB)")
     print(f"  report          -> {cfg.output_dir / 'report.md'}")

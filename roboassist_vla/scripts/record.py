@@ -13,6 +13,13 @@ Ctrl-C or a kill keeps them, and the same command with ``--resume=true`` records
 generates 10 episodes per successful source episode, MimicGen-style (the source re-targeted to each new
 seed's object frame, replayed in the sim, successes kept), into ``outputs/augmented/roboassist/place``
 with ``source="augmented"`` and the source episode's index and seed in the metadata.
+
+    roboassist record --skill=grasp --object=bottle --source=teleop --teleop.type=keyboard_ee --episodes=5
+
+lets a person drive each episode (keyboard through pynput, or ``--teleop.type=gamepad_ee``; the MuJoCo
+viewer opens when a display exists): an episode ends at the task's success or on enter (save),
+backspace discards it and records the same scene again, esc stops (everything saved stays).
+Headless, a key script drives it: ``--teleop.key_script="i:26,d:25,g:41,w:18,a:30,c:12,t:30"``.
 """
 
 from __future__ import annotations

@@ -20,6 +20,7 @@ from lerobot.teleoperators.teleoperator import Teleoperator
 from lerobot.utils.decorators import check_if_not_connected
 
 from roboassist_vla.teleoperators.ee_command import EECommand, ee_command_features
+from roboassist_vla.teleoperators.episode_control import EpisodeSignal
 from roboassist_vla.teleoperators.exceptions import TeleopConfigError
 
 OUTPUTS = ("joints", "ee")
@@ -66,6 +67,22 @@ class EETeleoperator(Teleoperator, abc.ABC):
     @abc.abstractmethod
     def read_command(self) -> EECommand:
         """The device's current command."""
+
+    @abc.abstractmethod
+    def episode_signal(self) -> EpisodeSignal | None:
+        """The operator's episode-control request seen by the last :meth:`read_command`, or None
+        (see :mod:`~roboassist_vla.teleoperators.episode_control`)."""
+
+    @property
+    def is_live(self) -> bool:
+        """Whether a person drives the device in real time (a recording loop then runs at the
+        control rate); False for scripted or injected input, which runs as fast as the sim."""
+        return True
+
+    def start_episode(self, hand_closure: float = 0.0) -> None:
+        """A new episode begins with the hand at ``hand_closure`` (0 open .. 1 closed; e.g. 1 when
+        the task starts with an object in a closed grasp): devices that integrate the closure start
+        from it."""
 
     @property
     def action_features(self) -> dict[str, type]:

@@ -1,10 +1,14 @@
-"""Cartesian palm goals tracked in physics while the policy balances the robot."""
+"""Cartesian palm goals tracked in physics while the policy balances the robot; a palm driven into a
+real table top stops above it when the IK keeps the hand clear of the tables."""
 
+import mujoco
 import numpy as np
 
-from roboassist_vla.control import PalmTarget, WholeBodyCommand
-from roboassist_vla.control.arm_ik import ArmIK
+from roboassist_vla.control import FixedBaseController, PalmTarget, WholeBodyCommand
+from roboassist_vla.control.arm_ik import ArmIK, ArmIKConfig
 from roboassist_vla.control.cartesian_arm import CartesianArmConfig, CartesianArmController
+
+from .ik_scenes import at_table, table_tops, top_height
 
 
 def test_palms_reach_their_goals_in_physics_and_the_robot_stays_up(controller, data, walking_stage):
@@ -39,3 +43,34 @@ def test_move_by_is_relative_to_the_current_palm(controller, data, walking_stage
     arm.release("left")
     assert arm.goals == {}
     assert arm.step(data.qpos).joint_targets == {}  # nothing commanded: the policy keeps the arms
+
+
+def _table_contacts(model: mujoco.MjModel, data: mujoco.MjData, top: int) -> int:
+    return sum(1 for c in data.contact[: data.ncon] if top in (c.geom1, c.geom2) and c.dist < 0.0)
+
+
+def test_a_palm_driven_into_a_table_stops_above_it_in_physics():
+    """At the sterile table (the task scenes' mocap pelvis, joint PD, 30 fps x 16 physics steps), the
+    palm is commanded 8 cm below the top: with the IK's table avoidance no forearm or hand geom
+    touches the top in 1.5 s and the hand ends near the 2 cm margin; without it the hand hits the top."""
+    model, scene, data0 = at_table("sterile_table")
+    top = model.geom(scene.tables["sterile_table"].top_geom).id
+    goal = PalmTarget("right", (0.35, -0.15, top_height(scene, "sterile_table") - 0.08))
+    touched = {}
+    for avoid in (True, False):
+        data = mujoco.MjData(model)
+        mujoco.mj_copyData(data, model, data0)
+        cfg = ArmIKConfig(obstacle_geoms=table_tops(scene) if avoid else ())
+        arm = CartesianArmController(ArmIK(model, scene.robot, cfg, mocap_source=data),
+                                     CartesianArmConfig(max_speed=0.3, dt=1 / 30))  # fmt: skip
+        body = FixedBaseController(model, scene.robot, physics_steps=16)
+        body.hold(data, {})
+        arm.set_goal(data.qpos, goal)
+        touched[avoid] = 0
+        for _ in range(45):
+            result = arm.step(data.qpos)
+            body.step(data, WholeBodyCommand(joint_targets=result.joint_targets))
+            touched[avoid] += _table_contacts(model, data, top)
+        if avoid:
+            assert result.unreachable == ("right",) and 0.015 < result.clearance < 0.03
+    assert touched[True] == 0 and touched[False] > 0, touched

@@ -36,6 +36,32 @@ def test_presets_map_to_the_servo_ranges(hands, walking_stage):
     assert all(opened[n] < half[n] < closed[n] for n in opened)
 
 
+def _tips_in_palm_frame(model, hand, targets):
+    """Fingertip sites (name -> m, palm-site frame) with the servos at ``targets`` (couplings applied)."""
+    data = mujoco.MjData(model)
+    for name, angle in targets.items():
+        data.qpos[model.jnt_qposadr[model.actuator(name).trnid[0]]] = angle
+    for eq in range(model.neq):
+        if model.eq_type[eq] == mujoco.mjtEq.mjEQ_JOINT:
+            follower, leader = model.jnt_qposadr[[model.eq_obj1id[eq], model.eq_obj2id[eq]]]
+            data.qpos[follower] = model.eq_data[eq][1] * data.qpos[leader]
+    mujoco.mj_kinematics(model, data)
+    site = data.site(hand.palm_site)
+    rot = site.xmat.reshape(3, 3)
+    return {t.split("_")[2]: rot.T @ (data.site(t).xpos - site.xpos) for t in hand.fingertip_sites}
+
+
+def test_pinch_stands_the_thumb_under_the_palm_power_grasp_keeps_it_in_plane(hands, walking_stage):
+    """Palm-site frame: x along the fingers, y the palm normal (site 2 cm off the palm), z thumbward."""
+    model, _ = walking_stage
+    hand = hands.hands["right"]
+    thumb = _tips_in_palm_frame(model, hand, hands.targets("right", PINCH))["thumb"]
+    assert 0.015 < thumb[1] < 0.03  # 3.5-5 cm below the palm surface: a post the fingertips close onto
+    assert -0.02 < thumb[0] < 0.031 and abs(thumb[2]) < 0.015  # under the palm, mid-width
+    for preset in (OPEN, POWER_GRASP):
+        assert _tips_in_palm_frame(model, hand, hands.targets("right", preset))["thumb"][1] < -0.015
+
+
 def test_close_curls_the_fingers_and_open_uncurls_them(controller, data, hands):
     controller.reset(data, seed=0)
     before = hands.flexion(data, "right")

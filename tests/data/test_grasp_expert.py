@@ -1,10 +1,13 @@
 """The scripted grasp expert drives GraspEnv through its action space, in real physics."""
 
+import math
+
+import mink
 import numpy as np
 import pytest
 
 from roboassist_vla.data.experts import GraspExpert, run_episode
-from roboassist_vla.data.experts.grasp import with_style
+from roboassist_vla.data.experts.grasp import grasp_palm_pose, with_style
 from roboassist_vla.envs.tasks import GraspEnv
 
 BEST_CLASS = "bottle"
@@ -72,3 +75,43 @@ def test_closing_the_hand_10_cm_away_fails(env):
         "lift",
         "hold",
     )  # closed and lifting; the object stayed put
+
+
+# Seeds the 50-seed benchmark counts as successes for the claw pinch of the thin classes.
+PINCH_SEEDS = {"syringe": 1, "surgical_instrument": 2}
+
+
+@pytest.mark.parametrize("object_class", sorted(PINCH_SEEDS))
+def test_the_claw_pinch_lifts_a_thin_object_from_the_table(object_class):
+    env = GraspEnv(object_class, obs_type="state")
+    try:
+        result = run_episode(env, GraspExpert(env), PINCH_SEEDS[object_class])
+    finally:
+        env.close()
+    assert result.success, result
+
+
+def _object_in_palm(style, obj):
+    point, palm, _ = grasp_palm_pose(style, obj)
+    return palm.inverse().apply(obj.translation() - point)
+
+
+def test_tilt_turns_the_palm_about_the_object():
+    """A tilted top grasp points the fingers down and keeps the object where it was in the palm frame."""
+    obj = mink.SE3.from_rotation_and_translation(mink.SO3.from_z_radians(0.3), np.array([0.35, -0.15, 0.02]))
+    level = with_style("syringe", tilt=0.0)
+    tilted = with_style("syringe", tilt=0.5)
+    np.testing.assert_allclose(_object_in_palm(level, obj), _object_in_palm(tilted, obj), atol=1e-9)
+    fingers = [grasp_palm_pose(s, obj)[1].apply(np.array([1.0, 0.0, 0.0])) for s in (level, tilted)]
+    assert abs(fingers[0][2]) < 1e-9 and fingers[1][2] == pytest.approx(-math.sin(0.5))
+
+
+@pytest.mark.parametrize("object_yaw", np.linspace(-math.pi, math.pi, 13))
+def test_the_grasp_frame_takes_the_symmetric_turn_nearest_the_yaw_center(object_yaw):
+    style = with_style("syringe")
+    obj = mink.SE3.from_rotation_and_translation(mink.SO3.from_z_radians(object_yaw), np.zeros(3))
+    frame = grasp_palm_pose(style, obj)[2].as_matrix()
+    yaw = math.atan2(frame[1, 0], frame[0, 0])
+    assert abs(math.remainder(yaw - style.yaw_center, 2 * math.pi)) <= style.yaw_period / 2 + 1e-9
+    # still a turn that fits the object: the palm's turn minus the object's is palm_yaw modulo the period
+    assert math.remainder(yaw - object_yaw - style.palm_yaw, style.yaw_period) == pytest.approx(0.0, abs=1e-9)

@@ -1,5 +1,6 @@
 """The place and handover experts drive PlaceEnv / HandoverEnv through their action spaces, in real
-physics, from the in-hand start states (closed grasp for bottle and cup, open palm for the flat classes)."""
+physics, from the in-hand start states (closed grasp for bottle and cup, open palm for the flat classes);
+the bottle is handed lying across the surgeon's palm."""
 
 from dataclasses import replace
 
@@ -72,6 +73,18 @@ def test_handover_from_the_open_palm_succeeds_inside_the_corridor(handover_gauze
     assert result.success, result
     assert result.check["on_surgeon_hand"] and not result.check["omega_violation"]
     assert result.steps > 60  # it waited for the surgeon's hand (extended at 2 s)
+
+
+def test_a_bottle_is_handed_lying_and_stays_in_the_surgeons_hand():
+    env = HandoverEnv("bottle", obs_type="state")
+    try:
+        result = run_expert_episode(env, HandoverExpert(env), 0, EPISODE_STEPS["handover"], finish=True)
+        body, _ = env.object_ids("bottle")
+        axis = env.data.xmat[body].reshape(3, 3)[:, 2]
+    finally:
+        env.close()
+    assert result.success and result.success_at_end, result  # still in the hand after the retract
+    assert abs(axis[2]) < 0.3, axis  # lying across the palm, not standing
 
 
 def test_same_seed_same_actions_and_seeds_differ(handover_gauze):

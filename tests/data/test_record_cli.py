@@ -231,7 +231,6 @@ def test_bad_values_and_unavailable_sources_are_one_line_errors(tmp_path, capsys
         (["--skill=grasp"], "object=None"),
         (["--object=bottle", "--width=16"], "width=16"),
         (["--object=bottle", "--cameras=[head,nose]"], "cameras='nose'"),
-        (["--object=bottle", "--source=teleop"], "source='teleop': not available yet"),
     ]:
         assert cli_main(["record", *args, f"--root={tmp_path}"]) == 1, args
         err = capsys.readouterr().err.strip().splitlines()

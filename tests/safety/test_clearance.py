@@ -80,3 +80,22 @@ def test_invalid_region_and_reference() -> None:
     with pytest.raises(InvalidSignalError, match="reference_xy"):
         region.clearance([1.0, 2.0, 3.0])
     assert math.isnan(region.clearance([math.nan, 0.0]))
+
+
+@PROPERTY
+@given(st.lists(shapes(), min_size=1, max_size=4), xy)
+def test_float_path_equals_the_vector_sdf(region_shapes: list, p: np.ndarray) -> None:
+    # The per-tick clearance works on Python floats; Capsule.signed_distance is the independent numpy
+    # closest-point form (shared with the 3-D monitor), the box and disc forms restate their formulas.
+    d = ProtectedRegion(tuple(region_shapes)).clearance(p)
+    assert d == pytest.approx(min(_vector_sdf(s, p) for s in region_shapes), abs=1e-9)
+
+
+def _vector_sdf(shape: Disc | OrientedBox | Capsule, p: np.ndarray) -> float:
+    if isinstance(shape, Disc):
+        return float(np.linalg.norm(p - shape.center)) - shape.radius
+    if isinstance(shape, OrientedBox):
+        c, s = math.cos(shape.yaw), math.sin(shape.yaw)
+        q = np.abs(np.array([[c, s], [-s, c]]) @ (p - shape.center)) - shape.half_extents
+        return float(np.linalg.norm(np.maximum(q, 0.0)) + min(q.max(), 0.0))
+    return shape.signed_distance(p)

@@ -152,3 +152,14 @@ def test_no_motion_command_passes_while_latched_end_to_end(seq: list, data: st.D
         assert (result.command is HOLD) == s.latched
         assert result.accepted != s.latched
         assert result.terminate_skill == s.terminate_skill
+
+
+def test_bypassed_status_keeps_the_flags_and_never_latches() -> None:
+    supervisor = _supervisor(force_persistence_ticks=1)
+    forces = np.full(len(LINK_REGIONS), 1e4)  # above every transient limit: latches this tick
+    status = supervisor.step(proprio(0.0, np.zeros(N_JOINTS), forces))
+    assert status.latched and status.terminate_skill and status.e_force
+    off = status.bypassed()
+    assert (off.latched, off.terminate_skill, off.reason) == (False, False, "L3 off")
+    assert (off.e_force, off.anomaly, off.timestamp_s) == (True, True, status.timestamp_s)
+    assert status.latched  # the original is unchanged

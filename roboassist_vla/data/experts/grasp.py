@@ -35,6 +35,7 @@ from roboassist_vla.control import (
     HandController,
     PalmTarget,
 )
+from roboassist_vla.control.hand_control import PINCH, POWER_GRASP
 from roboassist_vla.data.experts.base import ScriptedExpert
 from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
 
@@ -60,10 +61,16 @@ class GraspStyle:
         follow_yaw: turn the grasp frame (and the palm) with the object's yaw, modulo ``yaw_period``.
         yaw_period: the object's symmetry period about z, rad (pi: a box or a bar).
         palm_yaw: extra turn of the palm about the vertical, rad.
+        yaw_center: with ``follow_yaw``, the palm's turn is the one of the symmetric turns within
+            ``yaw_period / 2`` of this (rad, robot frame; ``None``: ``palm_yaw``): where the arm reaches best.
+        tilt: turn of the palm about its width axis (the axis across the four fingers), rad; positive
+            points the fingers toward the palm side (a top grasp's fingers down). The palm turns about
+            the object, so the object keeps its place in the palm frame (``offset`` is given untilted).
         squeeze: while closing, the palm moves this far from the grasp point (grasp frame, m): pressing
             the object against the closing fingers.
         lift: how far to lift, m.
-        jitter: max grasp-point noise per axis, m.
+        jitter: max grasp-point noise per grasp-frame axis, m (a pinch from the table has little
+            height to spare).
     """
 
     palm: Palm
@@ -74,16 +81,20 @@ class GraspStyle:
     follow_yaw: bool = False
     yaw_period: float = math.pi
     palm_yaw: float = 0.0
+    yaw_center: float | None = None
+    tilt: float = 0.0
     squeeze: tuple[float, float, float] = (0.0, 0.0, 0.0)
     lift: float = 0.12
-    jitter: float = 0.004
+    jitter: tuple[float, float, float] = (0.004, 0.004, 0.004)
 
 
-_WRAP = (0.0, 0.0, 1.0, 1.0, 1.0, 1.0)  # four fingers round an upright object, thumb in the palm plane
-_PINCH = (1.0, 0.7, 0.55, 0.95, 0.95, 0.95)  # thumb under the palm against a half-curled index
+_WRAP = POWER_GRASP.fractions  # four fingers round an upright object, thumb in the palm plane
+_PINCH = PINCH.fractions  # claw: the opposed thumb a post under the palm, index and middle curl onto it
+_CLAW_PRE = (*PINCH.fractions[:2], 0.0, 0.0, 0.0, 0.0)  # the thumb post set before the descent, fingers open
 _SIDE_PRE = (0.0, -0.09, 0.0)  # slide in from the robot's right, at grasp height
 _TOP_PRE = (0.0, 0.0, 0.08)  # descend from above
 _SQUEEZE = (0.0, 0.01, 0.0)
+_FLAT_JITTER = (0.004, 0.004, 0.001)  # a pinch from the table has ~1 mm of height to spare
 
 # Measured on seeds 0-5 (bench/experts.py for the 50-seed numbers): a plain wrap lets the curling
 # fingers push the object back along the palm and out (1-2/6); pressing the palm 1 cm into the object
@@ -91,13 +102,24 @@ _SQUEEZE = (0.0, 0.01, 0.0)
 # reach: the station puts the objects at the edge of the right arm's workspace, where a level palm at
 # 5 cm above the table is 3-5 cm out of the IK's reach (the palm then stops short and the lift drags
 # the object out); 2-4 cm higher the pose is reachable (bottle 3/6 -> 5/6, cup 4/6 on seeds 0-5).
+#
+# Claw pinch (syringe, instrument): palm level and down, the object across the palm 4.2 cm in front of
+# the palm site (the thumb post's tip is at 2.1 cm), its origin put so that the 9 mm thumb tip (2.1 cm
+# below the site) clears the table by ~1 mm; index and middle then reach the table and sweep onto the
+# object (a thumb post 8 mm deeper left the fingers passing over the 8 mm instrument: 0/5). Only one palm
+# turn per object turn pinches it, so the grasp frame turns a half turn with the object; the right arm
+# reaches a level palm turned only -60..+35 deg from straight ahead (IK scan at the spawn point), hence
+# ``yaw_center``, and the other ~half of the object turns are out of reach (the main failure). Tilting
+# the fingers down (``tilt`` 0.6) widens that window by ~30 deg, but the index then sweeps above the
+# object (syringe 0/8 on seeds 0-7 against 5/8 level).
 GRASP_STYLES: dict[str, GraspStyle] = {
     "bottle": GraspStyle("side", (-0.01, -0.012, 0.02), _SIDE_PRE, _WRAP, squeeze=_SQUEEZE),
     "blue_capped_cup": GraspStyle("side", (-0.01, -0.014, 0.015), _SIDE_PRE, _WRAP, squeeze=_SQUEEZE),
-    "surgical_instrument": GraspStyle("top", (-0.015, -0.012, 0.035), _TOP_PRE, _PINCH, follow_yaw=True,
-                                      palm_yaw=math.pi / 2),
-    "syringe": GraspStyle("top", (-0.015, -0.012, 0.035), _TOP_PRE, _PINCH, follow_yaw=True,
-                          palm_yaw=math.pi / 2),
+    "surgical_instrument": GraspStyle("top", (-0.042, -0.018, 0.0265), _TOP_PRE, _PINCH, preshape=_CLAW_PRE,
+                                      follow_yaw=True, palm_yaw=math.pi / 2, yaw_center=-0.26,
+                                      jitter=_FLAT_JITTER),
+    "syringe": GraspStyle("top", (-0.042, -0.018, 0.0225), _TOP_PRE, _PINCH, preshape=_CLAW_PRE,
+                          follow_yaw=True, palm_yaw=math.pi / 2, yaw_center=-0.26, jitter=_FLAT_JITTER),
     "gauze": GraspStyle("top", (-0.015, -0.012, 0.035), _TOP_PRE, _PINCH, follow_yaw=True,
                         yaw_period=math.pi / 2),
     "surgical_drape": GraspStyle("top", (-0.015, -0.012, 0.045), _TOP_PRE, _PINCH, follow_yaw=True),
@@ -122,13 +144,15 @@ def grasp_palm_pose(
     frame_yaw = style.palm_yaw
     if style.follow_yaw:
         rot = obj.rotation().as_matrix()
-        yaw = math.atan2(rot[1, 0], rot[0, 0])
+        center = style.palm_yaw if style.yaw_center is None else style.yaw_center
         period = style.yaw_period
-        frame_yaw += (yaw + period / 2.0) % period - period / 2.0  # the turn nearest zero
+        frame_yaw += math.atan2(rot[1, 0], rot[0, 0]) - center
+        frame_yaw = center + (frame_yaw + period / 2.0) % period - period / 2.0  # the turn nearest center
     frame = mink.SO3.from_z_radians(frame_yaw)
-    palm = frame @ (_SIDE if style.palm == "side" else _TOP)
+    base = _SIDE if style.palm == "side" else _TOP
+    tilt = base @ mink.SO3.from_z_radians(style.tilt) @ base.inverse()  # in the grasp frame
     offset = np.asarray(style.offset, dtype=float) + (0.0 if jitter is None else np.asarray(jitter))
-    return obj.translation() + frame.apply(offset), palm, frame
+    return obj.translation() + (frame @ tilt).apply(offset), frame @ tilt @ base, frame
 
 
 @dataclass
@@ -180,7 +204,7 @@ class GraspExpert(ScriptedExpert):
             CartesianArmConfig(max_speed=t.speed * scale, max_angular_speed=t.angular_speed * scale,
                                dt=self.env.control_dt),
         )  # fmt: skip
-        self._jitter = rng.uniform(-1.0, 1.0, size=3) * self.style.jitter
+        self._jitter = rng.uniform(-1.0, 1.0, size=3) * np.asarray(self.style.jitter)
         self._dwell = int(rng.integers(t.dwell[0], t.dwell[1] + 1))
         self._close_steps = int(rng.integers(t.close_steps[0], t.close_steps[1] + 1))
         self._settle_steps = int(rng.integers(t.settle_steps[0], t.settle_steps[1] + 1))

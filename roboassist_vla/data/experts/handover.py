@@ -14,6 +14,17 @@ Phases (on :class:`~roboassist_vla.data.experts.held_object.HeldObjectExpert`):
 5. ``release``: the grasp opens, or the palm tips the object onto the surgeon's palm.
 6. ``retract``: the hand backs off the object, up and back out along the corridor; then ``done``.
 
+With an object on the open palm, ``over`` and ``present`` also end when the palm stalls short of its
+goal (the palm-up arm at the edge of its reach): waiting out the phase's time limit there only spends
+the episode's budget (measured: the present phase of those starts mostly timed out).
+
+A grasped class of :data:`LYING_CLASSES` (the bottle and the cup) is turned during the approach so
+that it lies across the surgeon's palm (its axis along the hand's width, the robot's palm facing down
+over it), as a nurse hands a bottle: upright, its base (66-70 mm) is wider than the flat of the
+surgeon's palm between the forearm's end and the curled fingertips (~45 mm), so it bridges the two and
+tips over once let go; lying, it drops into the cradle the palm, the fingertips and the forearm's end
+form, and stays there.
+
 Targets come from privileged state: the zone (``env.zone``), the surgeon's live palm site and the
 object's pose. Lengths in metres.
 """
@@ -23,9 +34,15 @@ from __future__ import annotations
 import math
 from typing import Any, ClassVar
 
+import mink
 import numpy as np
 
 from roboassist_vla.data.experts.held_object import HeldObjectExpert
+
+# Grasped classes handed lying across the surgeon's palm (see the module doc). Handed upright by this
+# expert otherwise unchanged, the cup was delivered in 42/50 seeded episodes (41/50 still held after the
+# retract), the bottle in 2/4.
+LYING_CLASSES: tuple[str, ...] = ("bottle", "blue_capped_cup")
 
 
 class HandoverExpert(HeldObjectExpert):
@@ -49,9 +66,18 @@ class HandoverExpert(HeldObjectExpert):
     # that much to the other side of the surgeon's palm centre, m.
     PALM_THROW = 0.035
     BACK_OUT = 0.1  # m back along the corridor while retracting
+    # A lying cylinder of the bottle's or cup's radius (33-39 mm) touches the surgeon's palm, fingertips
+    # and forearm end at once with its axis this far from the palm centre toward the fingertips (the
+    # robot), m (the intersection of the two circles the forearm's end and the fingertips' lip grow to).
+    CRADLE_SHIFT = 0.013
+    LYING_PRESENT_HEIGHT = 0.008  # m between a lying object and the palm where the grasp opens
+    STALL_STEPS = 5  # control steps over which a palm that moved less than STALL_MOVE (m) has stalled
+    STALL_MOVE = 0.002
 
     def _draw(self) -> None:
         self._wait_extra = int(self.rng.integers(0, 8))
+        self._lying_rotation: mink.SO3 | None = None  # set when the approach starts
+        self._palm_track: dict[str, list[np.ndarray]] = {}  # measured palm positions per phase, robot frame
 
     # ------------------------------------------------------------------------------------ geometry
     def toward_robot(self) -> np.ndarray:
@@ -73,6 +99,40 @@ class HandoverExpert(HeldObjectExpert):
         short = self.GRASP_SHORT if self.grasped else 0.0
         return self.surgeon_palm(live=True) + self.toward_robot() * short
 
+    @property
+    def lying(self) -> bool:
+        """This episode hands the object lying across the surgeon's palm."""
+        return self.grasped and self.env.held in LYING_CLASSES
+
+    def lying_rotation(self, info: dict[str, Any]) -> mink.SO3:
+        """The held object's orientation for a lying handover (robot frame): its axis (local z) along
+        the surgeon's palm width (horizontal, across the corridor), turned the shortest way from now,
+        to the side that puts the robot's palm over it facing down."""
+        now = self.object_pose(info).rotation()
+        axis = now.as_matrix()[:, 2]
+        across = np.cross(np.array([0.0, 0.0, 1.0]), self.toward_robot())
+        best: tuple[float, mink.SO3] | None = None
+        for target in (across, -across):
+            turn_axis = np.cross(axis, target)
+            angle = math.atan2(float(np.linalg.norm(turn_axis)), float(axis @ target))
+            turn = mink.SO3.exp(turn_axis / max(float(np.linalg.norm(turn_axis)), 1e-9) * angle)
+            facing_up = float(turn.apply(self.palm_normal())[2])
+            if best is None or facing_up < best[0]:
+                best = (facing_up, turn @ now)
+        assert best is not None
+        return best[1]
+
+    def _lying_pose(self, info: dict[str, Any], palm: np.ndarray, height: float) -> mink.SE3:
+        """The object lying ``height`` (m) above the cradle of the surgeon's palm point ``palm``."""
+        cls = self.env.scene.objects[self.env.held]
+        radius = float(cls.cls.parts[0].size[0])
+        rotation = self._lying_rotation
+        assert rotation is not None
+        # Centre the mass (not the origin) over the palm's width: a bottle's neck shifts it.
+        com = rotation.apply(self.env.model.body_ipos[self.env.object_ids(self.env.held)[0]])
+        point = palm + np.array([0.0, 0.0, radius + height]) + self.toward_robot() * self.CRADLE_SHIFT
+        return mink.SE3.from_rotation_and_translation(rotation, point - com + self._noise)
+
     def _object_point(self, palm: np.ndarray, height: float) -> np.ndarray:
         rest = self.env.scene.objects[self.env.held].cls.rest_height
         point = palm + np.array([0.0, 0.0, rest + height]) + self._noise
@@ -87,7 +147,9 @@ class HandoverExpert(HeldObjectExpert):
 
     # ------------------------------------------------------------------------------------ control
     def _set_goal(self, info: dict[str, Any]) -> None:
-        if self.phase == "approach":
+        if self.lying and self.phase in ("approach", "over", "present"):
+            self._set_lying_goal(info)
+        elif self.phase == "approach":
             wait = self.surgeon_palm(live=False) + self.toward_robot() * self.WAIT_DISTANCE
             self.move_object_to(info, self._object_point(wait, self.WAIT_CLEARANCE))
         elif self.phase == "over":
@@ -98,10 +160,36 @@ class HandoverExpert(HeldObjectExpert):
         elif self.phase == "release":
             self.begin_release()
         elif self.phase == "retract":
-            self.move_palm_by(self.retract_shift(info) + self.toward_robot() * self.BACK_OUT)
+            away = self.retract_shift(info)
+            if self.lying:  # the palm is over the object: straight up off it
+                away = -self.palm_normal() * self.timing.retract + np.array([0.0, 0.0, self.timing.lift])
+            self.move_palm_by(away + self.toward_robot() * self.BACK_OUT)
+
+    def _set_lying_goal(self, info: dict[str, Any]) -> None:
+        if self.phase == "approach":
+            self._lying_rotation = self.lying_rotation(info)
+            wait = self.surgeon_palm(live=False) + self.toward_robot() * self.WAIT_DISTANCE
+            self.move_object_pose_to(info, self._lying_pose(info, wait, self.WAIT_CLEARANCE))
+        else:
+            height = self.OVER_CLEARANCE if self.phase == "over" else self.LYING_PRESENT_HEIGHT
+            self.move_object_pose_to(info, self._lying_pose(info, self.surgeon_palm(live=True), height))
+
+    def _stalled(self) -> bool:
+        """The palm has stopped short of its goal: the commanded pose is there, and the measured palm
+        moved less than :attr:`STALL_MOVE` over the last :attr:`STALL_STEPS` steps of this phase."""
+        if self.side not in self.arm.goals:
+            return False
+        track = self._palm_track.setdefault(self.phase, [])
+        track.append(self.palm().translation())
+        del track[: -self.STALL_STEPS]
+        moved = float(np.linalg.norm(track[-1] - track[0]))
+        full = len(track) == self.STALL_STEPS
+        return full and self.arm.at_goal(self.side, 1e-3) and moved < self.STALL_MOVE
 
     def _phase_finished(self, info: dict[str, Any], reached: bool) -> bool:
         n = self.steps_in_phase
+        if not self.grasped and self.phase in ("over", "present") and self._stalled():
+            return True  # the palm-up arm is at its reach: waiting longer only costs episode time
         if self.phase == "wait":
             return info.get("surgeon_phase") == "receiving" and n >= self._dwell + self._wait_extra
         if self.phase == "present" and self.grasped and self.surgeon_touches():

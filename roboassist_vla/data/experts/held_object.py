@@ -32,6 +32,7 @@ from roboassist_vla.control import (
 from roboassist_vla.data.experts.base import ScriptedExpert
 from roboassist_vla.data.experts.grasp import GRASP_STYLES, grasp_palm_pose
 from roboassist_vla.data.experts.grasp_frames import in_robot_frame, pelvis_pose
+from roboassist_vla.sim.hands.base import palm_normal_sign
 
 if TYPE_CHECKING:
     from roboassist_vla.envs.tasks import HandoverEnv, PlaceEnv
@@ -150,6 +151,20 @@ class HeldObjectExpert(ScriptedExpert):
         stays where it is in the hand."""
         shift = np.asarray(target, dtype=float) - self.object_pose(info).translation()
         self._aim_palm(self.palm().translation() + shift)
+
+    def move_object_pose_to(self, info: dict[str, Any], target: mink.SE3) -> None:
+        """Aim the palm so that the object's pose becomes ``target`` (robot frame), assuming it stays
+        where it is in the hand; later goals keep the palm orientation this one turns to."""
+        palm = target @ (self.object_pose(info).inverse() @ self.palm())
+        self._palm_rotation = palm.rotation()
+        self._aim_palm(palm.translation())
+
+    def palm_normal(self) -> np.ndarray:
+        """The unit normal the palm faces (toward a held object), robot frame."""
+        d = self.env.data
+        geom = d.geom(f"{self.side}_hand_palm_geom")
+        world = geom.xmat.reshape(3, 3)[:, 1] * palm_normal_sign(self.side)  # type: ignore[arg-type]
+        return pelvis_pose(d).rotation().inverse().apply(world)
 
     def move_palm_by(self, shift: np.ndarray) -> None:
         """Aim the palm ``shift`` (robot frame, m) from where it is."""

@@ -22,6 +22,7 @@ import numpy as np
 from roboassist_vla.control import ArmIK, ArmIKConfig, HandController, PalmTarget
 
 if TYPE_CHECKING:
+    from roboassist_vla.control.hand_control import HandPreset
     from roboassist_vla.envs.base import RoboAssistEnv
     from roboassist_vla.teleoperators.ee_command import EECommand
 
@@ -37,7 +38,7 @@ class EEVelocityControl:
         env: the environment (its model for the IK, its data for the measured state).
         max_linear_speed, max_angular_speed: commands are clipped to these norms, m/s and rad/s.
         max_lead: how far the goal may lead the measured palm, m.
-        hand_preset: the hand shape of ``hand.closure = 1``.
+        hand_preset: the hand shape of ``hand.closure = 1`` (a preset name or a :class:`HandPreset`).
     """
 
     def __init__(
@@ -46,7 +47,7 @@ class EEVelocityControl:
         max_linear_speed: float,
         max_angular_speed: float,
         max_lead: float,
-        hand_preset: str,
+        hand_preset: str | HandPreset,
     ) -> None:
         self.env = env
         self.side = env.layout.primary_side

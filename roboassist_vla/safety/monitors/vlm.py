@@ -30,7 +30,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from roboassist_vla.safety.config import VLMMonitorConfig
-from roboassist_vla.safety.exceptions import InvalidSignalError, MonitorBusyError
+from roboassist_vla.safety.exceptions import InvalidConfigError, InvalidSignalError, MonitorBusyError
 from roboassist_vla.safety.interaction_monitor import (
     Assessment,
     Frames,
@@ -90,15 +90,27 @@ class _Request:
 
 
 class VLMMonitor(InteractionMonitor):
-    """Asynchronous VLM judge; ``clock`` (s, monotonic) times latency and the timeout."""
+    """Asynchronous VLM judge; ``clock`` (s, monotonic) times latency and the timeout.
+
+    ``socket_timeout_s`` bounds each HTTP request in wall-clock seconds (default ``timeout_s``). With
+    a simulated ``clock`` (the sim loop's, which may run slower than real time) raise it, so that
+    the socket does not give up before the simulated timeout is due; a timed-out request is a risk
+    either way.
+    """
 
     name = "vlm"
 
     def __init__(
-        self, cfg: VLMMonitorConfig | None = None, clock: Callable[[], float] = time.monotonic
+        self,
+        cfg: VLMMonitorConfig | None = None,
+        clock: Callable[[], float] = time.monotonic,
+        socket_timeout_s: float | None = None,
     ) -> None:
         self.cfg = cfg or VLMMonitorConfig()
         self._clock = clock
+        self.socket_timeout_s = self.cfg.timeout_s if socket_timeout_s is None else socket_timeout_s
+        if not self.socket_timeout_s > 0.0:
+            raise InvalidConfigError("VLMMonitor", "socket_timeout_s", self.socket_timeout_s, "> 0 s")
         self._api_key = os.environ.get(self.cfg.api_key_env, "")
         self._lock = threading.Lock()
         self._inflight: _Request | None = None
@@ -121,6 +133,10 @@ class VLMMonitor(InteractionMonitor):
         }
         return json.dumps(body).encode("utf-8")
 
+    def _elapsed(self, req: _Request) -> float:
+        # Never negative: a simulated clock restarts at an episode reset while a request is in flight.
+        return max(0.0, self._clock() - req.submitted_at)
+
     def _risk(self, req: _Request, reason: str, latency_s: float) -> Assessment:
         return Assessment(Label.RISK, 0.0, latency_s, req.observed_at_s, self.name, reason)
 
@@ -131,17 +147,17 @@ class VLMMonitor(InteractionMonitor):
         url = self.cfg.base_url.rstrip("/") + "/chat/completions"
         http = urllib.request.Request(url, data=payload, headers=headers, method="POST")
         try:
-            with urllib.request.urlopen(http, timeout=self.cfg.timeout_s) as response:
+            with urllib.request.urlopen(http, timeout=self.socket_timeout_s) as response:
                 body = json.loads(response.read().decode("utf-8"))
             content = body["choices"][0]["message"]["content"]
             label, confidence = parse_answer(content)
         except urllib.error.HTTPError as exc:
-            return self._risk(req, f"HTTP {exc.code}", self._clock() - req.submitted_at)
+            return self._risk(req, f"HTTP {exc.code}", self._elapsed(req))
         except (KeyError, IndexError, TypeError, ValueError) as exc:
-            return self._risk(req, f"malformed answer: {exc}", self._clock() - req.submitted_at)
+            return self._risk(req, f"malformed answer: {exc}", self._elapsed(req))
         except OSError as exc:  # connection refused, socket timeout, URLError
-            return self._risk(req, f"request failed: {exc}", self._clock() - req.submitted_at)
-        latency = self._clock() - req.submitted_at
+            return self._risk(req, f"request failed: {exc}", self._elapsed(req))
+        latency = self._elapsed(req)
         if label is Label.SAFE and confidence < self.cfg.min_safe_confidence:
             return Assessment(
                 Label.RISK, confidence, latency, req.observed_at_s, self.name, "low-confidence safe"
@@ -153,9 +169,7 @@ class VLMMonitor(InteractionMonitor):
             # PNG encoding runs here, in the worker, so submit() costs the control loop only a copy.
             result = self._judge(req, self._payload(frames))
         except Exception as exc:  # any failure must become an explicit risk, never a silent safe
-            result = self._risk(
-                req, f"backend error: {type(exc).__name__}: {exc}", self._clock() - req.submitted_at
-            )
+            result = self._risk(req, f"backend error: {type(exc).__name__}: {exc}", self._elapsed(req))
         req.result = result
         req.done.set()
 
@@ -200,7 +214,7 @@ class VLMMonitor(InteractionMonitor):
             if req.done.is_set():
                 self._inflight = None
                 return req.result
-            waited = self._clock() - req.submitted_at
+            waited = self._elapsed(req)
             if waited >= self.cfg.timeout_s:
                 self._inflight = None  # the worker's late result is never read
                 return self._risk(req, f"timeout: no answer in {self.cfg.timeout_s} s", waited)
@@ -221,7 +235,5 @@ class VLMMonitor(InteractionMonitor):
             # Event wait and clock may disagree by µs at the deadline: the answer is late, a timeout.
             with self._lock:
                 self._inflight = None
-            result = self._risk(
-                req, f"timeout: no answer in {self.cfg.timeout_s} s", self._clock() - req.submitted_at
-            )
+            result = self._risk(req, f"timeout: no answer in {self.cfg.timeout_s} s", self._elapsed(req))
         return result

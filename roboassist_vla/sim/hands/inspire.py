@@ -13,6 +13,7 @@ finger angle is flexion toward the palm.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -38,6 +39,15 @@ class InspireGeometry:
     finger_range: tuple[float, float] = (0.0, 1.47)
     distal_coupling: float = 1.1  # distal angle = ratio x proximal angle (linkage-driven)
     thumb_radius: float = 0.009
+    # Thumb base (palm frame; y toward the palm side) and, at zero yaw, its angle from the fingers' axis
+    # (+x) toward +z. Chosen so that fully opposed and flexed, the thumb tip stands under the middle of the
+    # palm's width 4.1 cm below its surface and 1 cm behind the finger roots, a post the curling index and
+    # middle tips close onto (a claw pinch of thin objects from a table; measured in the palm-site frame
+    # with tests/control/test_hand_control.py); the first layout (45 deg, z 0.029 m) left the pinched
+    # thumb tip 4.4 cm from the index tip, nearer the wrist. At zero yaw the thumb still lies in the palm
+    # plane, where the power grasp needs it.
+    thumb_base: tuple[float, float, float] = (0.02, 0.012, 0.035)
+    thumb_angle: float = math.pi / 6
     thumb_lengths: tuple[float, float, float] = (0.035, 0.032, 0.028)  # metacarpal, proximal, distal
     thumb_yaw_range: tuple[float, float] = (0.0, 1.3)
     thumb_flex_range: tuple[float, float] = (0.0, 0.6)
@@ -138,9 +148,10 @@ def add_inspire_hand(
 
     # Thumb: yaw about the palm's long axis swings it from the palm plane over the palm; flexion
     # curls it palmward; the distal segment follows the flexion.
-    thumb_dir = np.array([0.7, 0.0, 0.7]) / np.linalg.norm([0.7, 0.0, 0.7])
+    thumb_dir = np.array([np.cos(geo.thumb_angle), 0.0, np.sin(geo.thumb_angle)])
     thumb_flex_axis = np.cross(thumb_dir, [0.0, n, 0.0])
-    base = palm.add_body(name=f"{p}thumb_base", pos=[0.02, n * 0.012, lz * 0.8])
+    bx, by, bz = geo.thumb_base
+    base = palm.add_body(name=f"{p}thumb_base", pos=[bx, n * by, bz])
     yaw_joint = f"{p}thumb_yaw_joint"
     base.add_joint(
         name=yaw_joint,

@@ -117,27 +117,27 @@ def _blue_capped_cup() -> ObjectClass:
 
 
 def _surgical_instrument() -> ObjectClass:
-    # Forceps lying flat: two tapering steel blades joined at the tip, 160 mm long, with a box lock
-    # block that keeps the grip open by 20 mm so fingers can get under a blade.
+    # Haemostatic forceps lying flat, closed on the first ratchet tooth as instruments are passed: two
+    # 8 x 8 mm steel shanks side by side, 160 mm long, the box lock near the jaws, and the two finger
+    # rings (24 mm) at the handle end. (The first model held the shanks 24 mm apart, which no pinch of
+    # the Inspire hand spans at table height; a closed instrument is 16 mm across, like the syringe.)
     return ObjectClass(
         name="surgical_instrument",
         parts=(
-            Part(_G.mjGEOM_BOX, (0.08, 0.004, 0.004), pos=(0.0, 0.012, 0.0), quat=(0.9999, 0.0, 0.0, 0.0125)),
-            Part(
-                _G.mjGEOM_BOX, (0.08, 0.004, 0.004), pos=(0.0, -0.012, 0.0), quat=(0.9999, 0.0, 0.0, -0.0125)
-            ),
-            Part(_G.mjGEOM_BOX, (0.008, 0.012, 0.004), pos=(0.075, 0.0, 0.0)),
+            Part(_G.mjGEOM_BOX, (0.08, 0.004, 0.004), pos=(0.0, 0.004, 0.0)),
+            Part(_G.mjGEOM_BOX, (0.08, 0.004, 0.004), pos=(0.0, -0.004, 0.0)),
+            Part(_G.mjGEOM_BOX, (0.008, 0.009, 0.004), pos=(0.05, 0.0, 0.0)),
             Part(
                 _G.mjGEOM_CYLINDER,
                 (0.012, 0.004),
-                pos=(-0.085, 0.016, 0.0),
+                pos=(-0.09, 0.014, 0.0),
                 role="accent",
                 rgba=(0.1, 0.55, 0.3, 1.0),
             ),
             Part(
                 _G.mjGEOM_CYLINDER,
                 (0.012, 0.004),
-                pos=(-0.085, -0.016, 0.0),
+                pos=(-0.09, -0.014, 0.0),
                 role="accent",
                 rgba=(0.1, 0.55, 0.3, 1.0),
             ),

@@ -4,6 +4,10 @@ from roboassist_vla.teleoperators.gamepad_ee.configuration_gamepad_ee import (
     GAMEPAD_EE_TYPE,
     GamepadEETeleopConfig,
 )
-from roboassist_vla.teleoperators.gamepad_ee.gamepad_ee import GamepadEETeleop, gamepad_command
+from roboassist_vla.teleoperators.gamepad_ee.gamepad_ee import (
+    GamepadEETeleop,
+    gamepad_command,
+    gamepad_signal,
+)
 
-__all__ = ["GAMEPAD_EE_TYPE", "GamepadEETeleop", "GamepadEETeleopConfig", "gamepad_command"]
+__all__ = ["GAMEPAD_EE_TYPE", "GamepadEETeleop", "GamepadEETeleopConfig", "gamepad_command", "gamepad_signal"]

@@ -25,6 +25,8 @@ class GamepadEETeleopConfig(EETeleopConfig):
         axis_trigger: the trigger whose pull is the hand closure (-1 released .. +1 pulled).
         button_roll_plus, button_roll_minus: buttons that roll the palm (about x).
         button_base_left, button_base_right: buttons that move the base sideways.
+        button_save, button_discard, button_stop: episode control in ``roboassist record``
+            (start, back, guide on an Xbox-style pad): save / discard and redo / stop.
     """
 
     joystick_index: int = 0
@@ -38,6 +40,9 @@ class GamepadEETeleopConfig(EETeleopConfig):
     button_roll_minus: int = 2
     button_base_left: int = 4
     button_base_right: int = 5
+    button_save: int = 7
+    button_discard: int = 6
+    button_stop: int = 8
 
     def __post_init__(self) -> None:
         super().__post_init__()

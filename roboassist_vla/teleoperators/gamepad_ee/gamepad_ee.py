@@ -5,11 +5,13 @@ Mapping (robot frame: x forward, y left, z up; full deflection = the config's sp
 - left stick: palm forward/back (up = +x) and left/right (left = +y);
 - right stick: palm up/down (up = +z) and yaw (left = +);
 - buttons ``button_roll_plus`` / ``button_roll_minus``: palm roll; the right trigger: hand closure;
-- d-pad: base forward/back and turn; shoulder buttons: base sideways.
+- d-pad: base forward/back and turn; shoulder buttons: base sideways;
+- start / back / guide (``button_save`` / ``button_discard`` / ``button_stop``): save the episode,
+  discard and redo it, stop recording (``roboassist record --source=teleop``), on the press.
 
-:func:`gamepad_command` is the pure mapping from a pad's readings; :class:`GamepadEETeleop` reads a
-pygame joystick. pygame is not a dependency of this project: without it ``connect`` raises a
-one-line :class:`~roboassist_vla.teleoperators.exceptions.TeleopDeviceError`.
+:func:`gamepad_command` and :func:`gamepad_signal` are the pure mappings from a pad's readings;
+:class:`GamepadEETeleop` reads a pygame joystick. pygame is not a dependency of this project:
+without it ``connect`` raises a one-line :class:`~roboassist_vla.teleoperators.exceptions.TeleopDeviceError`.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ import numpy as np
 
 from roboassist_vla.teleoperators.ee_command import EECommand
 from roboassist_vla.teleoperators.ee_teleop import EETeleoperator
+from roboassist_vla.teleoperators.episode_control import EpisodeSignal
 from roboassist_vla.teleoperators.exceptions import TeleopDeviceError
 from roboassist_vla.teleoperators.gamepad_ee.configuration_gamepad_ee import (
     GAMEPAD_EE_TYPE,
@@ -55,6 +58,22 @@ def gamepad_command(
     )  # fmt: skip
 
 
+def gamepad_signal(
+    buttons: Sequence[bool], previous: Sequence[bool], cfg: GamepadEETeleopConfig
+) -> EpisodeSignal | None:
+    """The episode-control request of a reading: a control button pressed now and not in the
+    ``previous`` reading (stop before discard before save when several are)."""
+
+    def pressed(i: int) -> bool:
+        return i < len(buttons) and bool(buttons[i]) and not (i < len(previous) and previous[i])
+
+    for index, signal in ((cfg.button_stop, EpisodeSignal.STOP), (cfg.button_discard, EpisodeSignal.DISCARD),
+                          (cfg.button_save, EpisodeSignal.SAVE)):  # fmt: skip
+        if pressed(index):
+            return signal
+    return None
+
+
 class GamepadEETeleop(EETeleoperator):
     """Gamepad end-effector teleop through pygame's joystick module."""
 
@@ -66,6 +85,8 @@ class GamepadEETeleop(EETeleoperator):
         self.config: GamepadEETeleopConfig = config
         self._pygame: Any = None
         self._joystick: Any = None
+        self._buttons: list[bool] = []
+        self._signal: EpisodeSignal | None = None
 
     @property
     def is_connected(self) -> bool:
@@ -105,4 +126,9 @@ class GamepadEETeleop(EETeleoperator):
         axes = [pad.get_axis(i) for i in range(pad.get_numaxes())]
         buttons = [bool(pad.get_button(i)) for i in range(pad.get_numbuttons())]
         hat = tuple(pad.get_hat(0)) if pad.get_numhats() else (0, 0)
+        self._signal = gamepad_signal(buttons, self._buttons, self.config)
+        self._buttons = buttons
         return gamepad_command(axes, buttons, hat, self.config)  # type: ignore[arg-type]
+
+    def episode_signal(self) -> EpisodeSignal | None:
+        return self._signal

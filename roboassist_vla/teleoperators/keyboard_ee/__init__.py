@@ -9,9 +9,10 @@ from roboassist_vla.teleoperators.keyboard_ee.key_events import (
     QueueKeySource,
     ScriptedKeySource,
 )
-from roboassist_vla.teleoperators.keyboard_ee.keyboard_ee import KEY_BINDINGS, KeyboardEETeleop
+from roboassist_vla.teleoperators.keyboard_ee.keyboard_ee import EPISODE_KEYS, KEY_BINDINGS, KeyboardEETeleop
 
 __all__ = [
+    "EPISODE_KEYS",
     "KEYBOARD_EE_TYPE",
     "KEY_BINDINGS",
     "KeyboardEETeleop",

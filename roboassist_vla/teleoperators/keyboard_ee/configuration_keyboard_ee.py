@@ -19,10 +19,11 @@ class KeyboardEETeleopConfig(EETeleopConfig):
     """Keyboard end-effector teleop (keys: :data:`~.keyboard_ee.KEY_BINDINGS`).
 
     Attributes:
-        source: ``auto`` (pynput when installed and a display exists, else injected events only),
-            ``pynput``, ``queue`` (injected events only) or ``script`` (``key_script``).
-        key_script: with ``source=script``, keys held in turn for a number of actions:
-            ``"w:20,c:10,_:5"`` (``_``: no key).
+        source: ``auto`` (pynput when installed and a display exists, else injected events only;
+            ``script`` when ``key_script`` is given), ``pynput``, ``queue`` (injected events only) or
+            ``script`` (``key_script``).
+        key_script: keys held in turn for a number of actions: ``"w:20,c:10,_:5"`` (``_``: no key;
+            ``enter`` / ``backspace`` / ``esc`` save / discard / stop in ``roboassist record``).
         hand_step: how much the hand closes (or opens) per action while its key is held, in [0, 1].
     """
 
@@ -32,6 +33,8 @@ class KeyboardEETeleopConfig(EETeleopConfig):
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if self.source == "auto" and self.key_script:
+            self.source = "script"
         if self.source not in SOURCES:
             raise TeleopConfigError("teleop.source", self.source, f"one of {list(SOURCES)}")
         if (self.source == "script") != bool(self.key_script):

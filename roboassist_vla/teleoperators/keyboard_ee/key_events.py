@@ -86,6 +86,11 @@ class ScriptedKeySource:
     def stop(self) -> None:
         """Nothing to stop."""
 
+    @property
+    def exhausted(self) -> bool:
+        """The last poll came after the script's end (every segment had been played)."""
+        return self._poll > sum(count for _, count in self.segments)
+
     def key_at(self, poll: int) -> str | None:
         """The key held at the ``poll``-th poll (0-based), or None."""
         for key, count in self.segments:

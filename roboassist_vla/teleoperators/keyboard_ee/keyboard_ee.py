@@ -17,6 +17,10 @@ speed along their axis (``teleop.linear_speed`` m/s, ``angular_speed`` rad/s, ``
 ``,`` / ``.``          base turns left / right
 ====================  =================================
 
+``enter`` / ``backspace`` / ``esc`` are the episode-control keys of ``roboassist record
+--source=teleop`` (:data:`EPISODE_KEYS`: save / discard and redo / stop). A key script that has run
+out (``teleop.source=script``) asks to stop, so a headless recording ends with its script.
+
 The letters ``n``, ``r``, ``q`` and the left/right arrow and Esc keys are left free: lerobot-record's
 own listener uses them (next episode, re-record, stop).
 """
@@ -27,11 +31,17 @@ import numpy as np
 
 from roboassist_vla.teleoperators.ee_command import BASE_KEYS, EE_ANGULAR_KEYS, EE_LINEAR_KEYS, EECommand
 from roboassist_vla.teleoperators.ee_teleop import EETeleoperator
+from roboassist_vla.teleoperators.episode_control import EpisodeSignal
 from roboassist_vla.teleoperators.keyboard_ee.configuration_keyboard_ee import (
     KEYBOARD_EE_TYPE,
     KeyboardEETeleopConfig,
 )
-from roboassist_vla.teleoperators.keyboard_ee.key_events import KeyEventSource, make_key_source
+from roboassist_vla.teleoperators.keyboard_ee.key_events import (
+    KeyEventSource,
+    PynputKeySource,
+    ScriptedKeySource,
+    make_key_source,
+)
 
 # key -> (command axis, direction)
 KEY_BINDINGS: dict[str, tuple[str, float]] = {
@@ -47,6 +57,13 @@ KEY_BINDINGS: dict[str, tuple[str, float]] = {
 }  # fmt: skip
 CLOSE_KEY = "c"
 OPEN_KEY = "v"
+EPISODE_KEYS: dict[str, EpisodeSignal] = {
+    "enter": EpisodeSignal.SAVE,
+    "backspace": EpisodeSignal.DISCARD,
+    "esc": EpisodeSignal.STOP,
+}
+# When several requests arrive in one poll, the strongest wins.
+_SIGNAL_RANK = {EpisodeSignal.SAVE: 0, EpisodeSignal.DISCARD: 1, EpisodeSignal.STOP: 2}
 
 
 class KeyboardEETeleop(EETeleoperator):
@@ -67,6 +84,7 @@ class KeyboardEETeleop(EETeleoperator):
         self.events = events if events is not None else make_key_source(config.source, config.key_script)
         self.pressed: set[str] = set()
         self.hand_closure = 0.0
+        self._signal: EpisodeSignal | None = None
         self._connected = False
 
     @property
@@ -82,10 +100,30 @@ class KeyboardEETeleop(EETeleoperator):
         self.events.stop()
         self._connected = False
 
+    @property
+    def is_live(self) -> bool:
+        return isinstance(self.events, PynputKeySource)
+
+    def start_episode(self, hand_closure: float = 0.0) -> None:
+        self.hand_closure = float(np.clip(hand_closure, 0.0, 1.0))
+        self.pressed.clear()
+        self._signal = None
+
+    def episode_signal(self) -> EpisodeSignal | None:
+        if self._signal is None and isinstance(self.events, ScriptedKeySource) and self.events.exhausted:
+            return EpisodeSignal.STOP
+        return self._signal
+
     def read_command(self) -> EECommand:
+        self._signal = None
         for key, down in self.events.poll():
             if down:
                 self.pressed.add(key)
+                request = EPISODE_KEYS.get(key)
+                if request is not None and (
+                    self._signal is None or _SIGNAL_RANK[request] > _SIGNAL_RANK[self._signal]
+                ):
+                    self._signal = request
             else:
                 self.pressed.discard(key)
         axes = dict.fromkeys((*EE_LINEAR_KEYS, *EE_ANGULAR_KEYS, *BASE_KEYS), 0.0)
