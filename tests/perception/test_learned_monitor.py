@@ -140,3 +140,18 @@ def test_tiny_training_run_reduces_the_loss_deterministically(held_out) -> None:
     first = train(split, split, cfg)
     assert np.mean(first.losses[-6:]) < 0.8 * np.mean(first.losses[:6])
     assert train(split, split, cfg).losses == first.losses  # same seed ⇒ same run
+
+
+def test_monitor_runs_torch_on_one_thread_by_default() -> None:
+    import torch
+
+    from roboassist_vla.safety.monitors.learned import LearnedMonitor
+
+    before = torch.get_num_threads()
+    try:
+        LearnedMonitor()
+        assert torch.get_num_threads() == 1
+        with pytest.raises(InvalidSignalError, match=r"LearnedMonitor\.threads"):
+            LearnedMonitor(threads=0)
+    finally:
+        torch.set_num_threads(before)

@@ -16,13 +16,6 @@ SHORT = {"approach_ticks": 10, "n_ticks": 24}  # dart after 10 handover ticks, 1
 
 
 @pytest.fixture(scope="module")
-def env():
-    env = sc.make_env()
-    yield env
-    env.close()
-
-
-@pytest.fixture(scope="module")
 def learned():
     from roboassist_vla.safety.monitors.learned import LearnedMonitor
 

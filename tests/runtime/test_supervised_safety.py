@@ -17,13 +17,6 @@ from roboassist_vla.sim.robot import G1_BODY_JOINTS
 K = 3  # HandoverConfig.resume_after_safe default
 
 
-@pytest.fixture(scope="module")
-def env():
-    env = sc.make_env()
-    yield env
-    env.close()
-
-
 def _after(record, tick):
     return [t for t in record.ticks if record.tick_of(t) >= tick]
 

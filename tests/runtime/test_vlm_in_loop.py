@@ -23,13 +23,6 @@ K = HandoverConfig().resume_after_safe
 
 
 @pytest.fixture(scope="module")
-def env():
-    env = sc.make_env()
-    yield env
-    env.close()
-
-
-@pytest.fixture(scope="module")
 def frames(env):
     source = CameraFrameSource(env.model, ("global",), 32, 32)  # small: the oracle reads digests, not pixels
     yield source

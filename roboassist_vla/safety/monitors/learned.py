@@ -39,9 +39,22 @@ class LearnedMonitor(InteractionMonitor):
     name = "learned"
 
     def __init__(
-        self, weights: Path | None = None, threshold: float | None = None, max_frame_gap_s: float = 0.1
+        self,
+        weights: Path | None = None,
+        threshold: float | None = None,
+        max_frame_gap_s: float = 0.1,
+        threads: int | None = 1,
     ) -> None:
+        """``threads``: torch's intra-op threads (a process-wide setting; None leaves it alone). The
+        CNN takes ~1.5 ms on one thread and gains nothing from more, while on a loaded 2-core machine
+        torch's default pool made a call 5-80x slower (p95 119 ms against 5.5 ms on one thread,
+        measured in the demo's handover phase with two busy processes beside it)."""
         import torch  # lazy: the safety core must not pull torch in at import
+
+        if threads is not None:
+            if not (isinstance(threads, int) and threads >= 1):
+                raise InvalidSignalError("LearnedMonitor.threads", f"{threads!r} is not an integer >= 1")
+            torch.set_num_threads(threads)
 
         from roboassist_vla.perception.interaction_classifier.config import DEFAULT_WEIGHTS
         from roboassist_vla.perception.interaction_classifier.model import encode
