@@ -104,6 +104,7 @@ def main() -> None:
             print(f"{table:16s} 0/{len(rows)} arrived, falls {falls}")
     seen = f"3 cameras at {args.render}, 30 fps" if cameras else "no cameras"
     print(f"simulated {sim:.0f} s in {wall:.0f} s wall: real-time factor {sim / wall:.1f}x ({seen})")
+    env.close()  # its renderers' GL contexts, before the interpreter tears EGL down
 
 
 if __name__ == "__main__":
