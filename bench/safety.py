@@ -126,22 +126,23 @@ def measure_costs() -> dict[str, tuple[float, float, float]]:
 
     l2_cost = _time_per_call(handover_tick)
 
-    def full_tick(i: int) -> None:
-        s = supervisor.step(proprio[i % TICKS])
-        arbiter.arbitrate(i / CONTROL_HZ, walk, s, None, region.clearance(positions[i % TICKS]))
+    def full_tick_along(path: np.ndarray) -> Callable[[int], None]:
+        """Supervisor + clearance + arbiter for a pelvis moving along ``path`` (TICKS × 2, m)."""
 
-    full_cost = _time_per_call(full_tick)
+        def tick(i: int) -> None:
+            s = supervisor.step(proprio[i % TICKS])
+            arbiter.arbitrate(i / CONTROL_HZ, walk, s, None, region.clearance(path[i % TICKS]))
+
+        return tick
+
+    full_cost = _time_per_call(full_tick_along(positions))
 
     # L1 scaling the base command on every tick (d = 0.5 m, inside the slow-down band): each
     # tick builds the regulated command and logs an intervention, the arbiter's costliest path.
     beside = np.column_stack([np.full(TICKS, 1.5), np.linspace(-0.3, 0.3, TICKS)])  # 0.5 m off the box face
     arb_near_cost = _time_per_call(lambda i: arbiter.arbitrate(i / CONTROL_HZ, walk, status, None, 0.5))
 
-    def full_near_tick(i: int) -> None:
-        s = supervisor.step(proprio[i % TICKS])
-        arbiter.arbitrate(i / CONTROL_HZ, walk, s, None, region.clearance(beside[i % TICKS]))
-
-    full_near_cost = _time_per_call(full_near_tick)
+    full_near_cost = _time_per_call(full_tick_along(beside))
     return {
         "L3 supervisor step (3 detectors + latch)": sup_cost,
         "arbiter, walking towards Ω_op (d 2.0 → 0.5 m)": arb_cost,
