@@ -19,7 +19,8 @@ from collections import Counter
 from concurrent.futures import ProcessPoolExecutor
 
 import roboassist_vla.sim  # noqa: F401  (MUJOCO_GL before mujoco is imported)
-from roboassist_vla.data.experts import EpisodeResult, GraspExpert, run_episode
+from roboassist_vla.data.experts import EpisodeResult, run_episode
+from roboassist_vla.data.experts.grasp_experts import grasp_expert
 from roboassist_vla.envs.registration import EPISODE_STEPS
 from roboassist_vla.envs.tasks import GraspEnv
 from roboassist_vla.eval.statistics import wilson_interval
@@ -29,7 +30,7 @@ from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
 def _run_chunk(args: tuple[str, list[int]]) -> list[EpisodeResult]:
     name, seeds = args
     env = GraspEnv(name, obs_type="state")
-    expert = GraspExpert(env)
+    expert = grasp_expert(env)
     try:
         return [run_episode(env, expert, s, EPISODE_STEPS["grasp"]) for s in seeds]
     finally:

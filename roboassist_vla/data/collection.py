@@ -60,7 +60,7 @@ CAMERAS: tuple[str, ...] = ("global", "head", "wrist")
 REPO_NAMESPACE = "roboassist"
 # skill -> (environment class in roboassist_vla.envs.tasks, expert module, expert class)
 SKILL_BINDINGS: dict[str, tuple[str, str, str]] = {
-    "grasp": ("GraspEnv", "roboassist_vla.data.experts.grasp", "GraspExpert"),
+    "grasp": ("GraspEnv", "roboassist_vla.data.experts.grasp_experts", "grasp_expert"),
     "place": ("PlaceEnv", "roboassist_vla.data.experts.place", "PlaceExpert"),
     "handover": ("HandoverEnv", "roboassist_vla.data.experts.handover", "HandoverExpert"),
 }
@@ -164,8 +164,8 @@ def skill_features(cfg: RecordConfig) -> Features:
     return dataset_features(layout.state_names(), layout.action_names(), cfg.cameras, cfg.height, cfg.width)
 
 
-def expert_class(skill: str) -> type[ScriptedExpert]:
-    """The skill's scripted expert class, imported now.
+def expert_class(skill: str) -> Callable[[RoboAssistEnv], ScriptedExpert]:
+    """The skill's scripted expert class (or factory: grasp picks one per object class), imported now.
 
     Raises:
         ExpertUnavailableError: its module or class does not exist (yet).

@@ -1,0 +1,24 @@
+"""Which scripted expert grasps each object class in :class:`~roboassist_vla.envs.tasks.GraspEnv`.
+
+Most classes are grasped by :class:`~roboassist_vla.data.experts.grasp.GraspExpert` with their
+:data:`~roboassist_vla.data.experts.grasp.GRASP_STYLES` entry; a class whose shape needs a different
+script (another phase sequence, both hands) names its expert class in :data:`GRASP_EXPERT_CLASSES`.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from roboassist_vla.data.experts.base import ScriptedExpert
+from roboassist_vla.data.experts.grasp import GraspExpert
+
+if TYPE_CHECKING:
+    from roboassist_vla.envs.tasks import GraspEnv
+
+GRASP_EXPERT_CLASSES: dict[str, type[ScriptedExpert]] = {}
+"""Object class name -> the expert class that grasps it (classes not listed: :class:`GraspExpert`)."""
+
+
+def grasp_expert(env: GraspEnv) -> ScriptedExpert:
+    """The scripted grasp expert for ``env.target``, bound to ``env``."""
+    return GRASP_EXPERT_CLASSES.get(env.target, GraspExpert)(env)  # type: ignore[call-arg]
