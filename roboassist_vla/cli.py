@@ -34,6 +34,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "record every dataset of a recipe (datasets/*.yaml)",
     ),
     "dataset": ("roboassist_vla.scripts.dataset", "inspect datasets: summary, viz (Rerun .rrd)"),
+    "viz": ("roboassist_vla.scripts.viz", "Rerun recording of a dataset episode with its metadata"),
 }
 
 

@@ -161,6 +161,12 @@ def test_summary_and_viz_show_episodes_and_metadata(corpus, capsys):
     assert rows["/robot/joints/right_elbow_joint/q"] == frames and rows["/action/right_hand_index"] == frames
     static = {c.entity_path for c in rr.experimental.RrdReader(rrd).stream() if c.is_static}
     assert "/episode/metadata" in static
+    # The same through the CLI verb, for the second episode.
+    out = root / "viz_cli.rrd"
+    args = [f"--root={root}", f"--repo_id={rid}", "--episode=1", f"--output={out}"]
+    assert cli_main(["viz", "dataset", *args]) == 0
+    assert f"{rid} episode 1:" in capsys.readouterr().out
+    assert logged_rows(out)["/robot/joints/right_elbow_joint/q"] > 0
 
 
 def test_stock_lerobot_dataset_viz_opens_our_dataset(corpus, tmp_path):
