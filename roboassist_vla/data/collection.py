@@ -53,6 +53,7 @@ if TYPE_CHECKING:
     from roboassist_vla.data.experts.base import ScriptedExpert
     from roboassist_vla.data.recorder import DatasetRecorder
     from roboassist_vla.envs.base import RoboAssistEnv
+    from roboassist_vla.envs.layout import ActionLayout
 
 SKILLS: tuple[str, ...] = ("grasp", "place", "handover")
 SOURCES: tuple[str, ...] = ("scripted", "teleop", "augmented")
@@ -155,12 +156,21 @@ def dataset_root(cfg: RecordConfig) -> Path:
     return Path(cfg.root) / repo_id(cfg.skill, cfg.object)
 
 
-def skill_features(cfg: RecordConfig) -> Features:
-    """The dataset features of a skill recording: the per-skill tasks' single-arm layout, one video
-    stream per camera."""
+def skill_layout(cfg: RecordConfig) -> ActionLayout:
+    """The action/state layout of the skill's environment for ``cfg.object``: right arm + hand (the
+    per-skill tasks' default), both arms for a grasp of a two-hand class (the aluminium box)."""
     from roboassist_vla.envs.layout import ActionLayout
+    from roboassist_vla.envs.tasks import grasp_arms
 
-    layout = ActionLayout()  # the per-skill tasks' default: right arm + hand, no base
+    if cfg.skill == "grasp" and cfg.object is not None:
+        return ActionLayout(grasp_arms(cfg.object))
+    return ActionLayout()
+
+
+def skill_features(cfg: RecordConfig) -> Features:
+    """The dataset features of a skill recording: the environment's layout (:func:`skill_layout`),
+    one video stream per camera."""
+    layout = skill_layout(cfg)
     return dataset_features(layout.state_names(), layout.action_names(), cfg.cameras, cfg.height, cfg.width)
 
 
@@ -190,7 +200,7 @@ def make_env(cfg: RecordConfig, obs_type: str = "pixels_agent_pos") -> RoboAssis
 
     kwargs: dict[str, Any] = {"cameras": tuple(cfg.cameras), "observation_width": cfg.width,
                               "observation_height": cfg.height, "fps": cfg.fps,
-                              "obs_type": obs_type}  # fmt: skip
+                              "obs_type": obs_type, "arms": skill_layout(cfg).arms}  # fmt: skip
     if cfg.object is not None:
         kwargs["object_class"] = cfg.object
     return getattr(tasks, SKILL_BINDINGS[cfg.skill][0])(**kwargs)

@@ -33,7 +33,8 @@ def grasp_check(
     data: mujoco.MjData, object_body: int, object_geoms: np.ndarray, hand_geoms: np.ndarray, rest_z: float
 ) -> GraspCheck:
     """Lifted >= :data:`LIFT_HEIGHT` above ``rest_z`` (m, the origin height when resting on the table)
-    and in contact with the hand's geoms and nothing else."""
+    and in contact with ``hand_geoms`` and nothing else (the grasping hand's geoms; both hands' for an
+    object carried with two)."""
     lift = float(data.xpos[object_body, 2] - rest_z)
     partners = contact_partners(data, object_geoms)
     on_hand = np.isin(partners, hand_geoms)

@@ -6,7 +6,9 @@ Every task starts the robot at a fixed-base station (pelvis held, see
 
 - ``GraspEnv`` (``grasp_<class>``): the robot stands at the sterile table; the target object lies
   within the right hand's reach (seeded ±4 cm and yaw), the other classes as distractors elsewhere on
-  the table. Success: the object is >= 5 cm above its resting height and touches the hand only.
+  the table. Success: the object is >= 5 cm above its resting height and touches the hand only. A
+  two-hand class (``ObjectClass.hands == 2``, the aluminium box) drives both arms (``arms="both"``),
+  lies centred between the hands, squared with the table, and may touch both hands.
 - ``PlaceEnv`` (``place``): the robot stands at the handover table holding the object, in the closed
   grasp the grasp skill ends in or, for the flat classes, on the open palm (established by physics,
   :mod:`roboassist_vla.envs.in_hand`). Success: the object rests inside the target area on
@@ -28,6 +30,7 @@ import numpy as np
 
 from roboassist_vla.envs.base import RoboAssistEnv
 from roboassist_vla.envs.in_hand import HeldStart, InHandStart, check_in_hand_class
+from roboassist_vla.envs.layout import ArmSelection
 from roboassist_vla.envs.predicates import (
     GraspCheck,
     HandoverCheck,
@@ -37,6 +40,7 @@ from roboassist_vla.envs.predicates import (
     omega_violation,
     place_check,
 )
+from roboassist_vla.sim.exceptions import ConfigError
 from roboassist_vla.sim.scene import objects as scene_objects
 from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
 from roboassist_vla.sim.scene.operating_room import (
@@ -59,6 +63,25 @@ _GRASP_JITTER = (0.04, 0.04)
 # 3-7 cm outside the right arm's workspace (measured by the grasp expert's IK); from here all are
 # reachable within 1.2 mm.
 GRASP_SPAWN = (0.31, -0.12)
+# The same for a two-hand class: centred between the hands, (forward, left) of the pelvis, m. The box's
+# near face must stay 3 cm inside the table edge (0.20 m ahead): its 9.3 cm half depth (11 cm turned by
+# its 0.1 rad squared_yaw) puts its centre >= 0.34 m ahead. The arms have little reach beyond: an IK
+# scan of BimanualGraspExpert's palm path (palms up under the handles, then up) stopped 1-5 cm short
+# for centres 0.375-0.38 m ahead with the box 4 cm aside and turned 0.13 rad, and in the benchmark
+# (bench/experts.py) the palms that fell short of their under-handle spots let the box drop. So for a
+# two-hand class the robot docks at the table as it lies (the station follows the table's ±3 cm
+# jitter, ``_station``) and the box lies 0.34-0.36 m ahead, ±3 cm aside.
+BIMANUAL_GRASP_SPAWN = (0.35, 0.0)
+_BIMANUAL_JITTER = (0.01, 0.03)
+# Distractors keep this far (m, disc) from a two-hand target's centre: the palms work up to ~0.26 m
+# out along the handles' axis (pre-grasp, thumbs); with only the box's 0.19 m footprint disc kept
+# clear, a bottle beside a handle stopped the descending hand (seed 7 of the first design).
+BIMANUAL_CLEAR_RADIUS = 0.28
+
+
+def grasp_arms(object_class: str) -> ArmSelection:
+    """The arms :class:`GraspEnv` drives for ``object_class`` by default: both for a two-hand class."""
+    return "both" if scene_objects.object_class(object_class, "env.object_class").hands == 2 else "right"
 
 
 def _reach(side: str) -> tuple[float, float]:
@@ -81,38 +104,68 @@ class GraspEnv(RoboAssistEnv):
     Args:
         object_class: the target's class name.
         distractors: also spawn the other six classes on the sterile table.
+        arms: the arms the action drives; ``None``: :func:`grasp_arms` (``"both"`` for a two-hand
+            class, which accepts nothing else; ``"right"`` otherwise).
         **kwargs: see :class:`RoboAssistEnv`.
     """
 
     task = "grasp"
 
-    def __init__(self, object_class: str = "bottle", distractors: bool = True, **kwargs: Any) -> None:
-        scene_objects.object_class(object_class, "env.object_class")
+    def __init__(
+        self,
+        object_class: str = "bottle",
+        distractors: bool = True,
+        arms: ArmSelection | None = None,
+        **kwargs: Any,
+    ) -> None:
+        cls = scene_objects.object_class(object_class, "env.object_class")
+        if arms is None:
+            arms = grasp_arms(object_class)
+        if cls.hands == 2 and arms != "both":
+            raise ConfigError("env.arms", arms, f"'both': the {object_class} is grasped with two hands")
         self.target = object_class
+        self.two_hand = cls.hands == 2
         self.distractors = distractors
-        super().__init__(**kwargs)
+        super().__init__(arms=arms, **kwargs)
         self.task = f"grasp_{object_class}"
+        # The hand geoms the target may touch: the primary hand's; both hands' for a two-hand class.
+        sides = self.layout.sides if self.two_hand else (self.layout.primary_side,)
+        self._grasping_geoms = np.concatenate([self.hand_geoms(side) for side in sides])
         self.task_description = f"Pick up the {object_class.replace('_', ' ')} from the sterile table."
 
     def _nominal_station(self) -> Station:
         return table_station(self.scene.tables[STERILE_TABLE].config, self.scene.config.station_distance)
 
     def _sample(self, rng: np.random.Generator) -> EpisodeSample:
-        x, y = GRASP_SPAWN
-        side = self.layout.primary_side
-        reach = self._nominal_station().to_world((x, y if side == "right" else -y))
-        regions = {self.target: SpawnRegion(STERILE_TABLE, tuple(reach), _GRASP_JITTER)}
+        if self.two_hand:
+            station = self._nominal_station()
+            centre = station.to_world(BIMANUAL_GRASP_SPAWN)
+            squared = scene_objects.object_class(self.target).squared_yaw
+            # The region's half extents are world-aligned: the station's (forward, left) jitter, turned.
+            c, s = abs(math.cos(station.yaw)), abs(math.sin(station.yaw))
+            fwd, left = _BIMANUAL_JITTER
+            half = (c * fwd + s * left, s * fwd + c * left)
+            region = SpawnRegion(STERILE_TABLE, tuple(centre), half, squared_yaw=squared,
+                                 clear_radius=BIMANUAL_CLEAR_RADIUS)  # fmt: skip
+        else:
+            x, y = GRASP_SPAWN
+            side = self.layout.primary_side
+            reach = self._nominal_station().to_world((x, y if side == "right" else -y))
+            region = SpawnRegion(STERILE_TABLE, tuple(reach), _GRASP_JITTER)
+        regions = {self.target: region}
         on_table = self.scene.config.objects if self.distractors else (self.target,)
         return self.scene.sample(rng, on_table=on_table, regions=regions)
 
     def _station(self, sample: EpisodeSample) -> Station:
+        if self.two_hand:  # docked at the table as it lies: the two-hand grasp has no reach to spare
+            return table_station(sample.tables[STERILE_TABLE], self.scene.config.station_distance)
         return self._nominal_station()
 
     def _check(self) -> GraspCheck:
         body, geoms = self.object_ids(self.target)
         assert self.sample is not None
         rest_z = self.sample.objects[self.target].pos[2] - 0.001
-        return grasp_check(self.data, body, geoms, self.hand_geoms(), rest_z)
+        return grasp_check(self.data, body, geoms, self._grasping_geoms, rest_z)
 
 
 class _HeldObjectEnv(RoboAssistEnv):

@@ -154,7 +154,7 @@ def test_lerobot_plugin_discovery_registers_the_config():
     assert EnvConfig.get_choice_class("roboassist") is RoboAssistEnvConfig
 
 
-@pytest.mark.parametrize("name", ["bottle", "surgical_instrument", "aluminum_box"])
+@pytest.mark.parametrize("name", ["bottle", "surgical_instrument"])
 def test_grasp_target_spawns_within_the_right_hands_reach(name):
     env = GraspEnv(object_class=name, obs_type="state")
     try:
@@ -181,5 +181,20 @@ def test_both_arms_layout_drives_both_arms():
         for _ in range(20):
             obs, *_ = env.step(target)
         np.testing.assert_allclose(obs["agent_pos"][[3, 16]], target[[3, 16]], atol=0.03)
+    finally:
+        env.close()
+
+
+def test_two_hand_target_spawns_centred_between_the_hands():
+    env = GraspEnv(object_class="aluminum_box", obs_type="state")
+    try:
+        assert env.layout.arms == "both"
+        for seed in (0, 1):
+            env.reset(seed=seed)
+            offset = env.data.body("aluminum_box").xpos[:2] - env.base_pose()[:2]
+            yaw = env.base_pose()[2]
+            forward = offset @ [np.cos(yaw), np.sin(yaw)]
+            lateral = offset @ [-np.sin(yaw), np.cos(yaw)]
+            assert 0.3 < forward < 0.4 and abs(lateral) < 0.06, (forward, lateral)
     finally:
         env.close()

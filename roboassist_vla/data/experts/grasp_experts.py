@@ -10,12 +10,13 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from roboassist_vla.data.experts.base import ScriptedExpert
+from roboassist_vla.data.experts.bimanual_grasp import BimanualGraspExpert
 from roboassist_vla.data.experts.grasp import GraspExpert
 
 if TYPE_CHECKING:
     from roboassist_vla.envs.tasks import GraspEnv
 
-GRASP_EXPERT_CLASSES: dict[str, type[ScriptedExpert]] = {}
+GRASP_EXPERT_CLASSES: dict[str, type[ScriptedExpert]] = {"aluminum_box": BimanualGraspExpert}
 """Object class name -> the expert class that grasps it (classes not listed: :class:`GraspExpert`)."""
 
 

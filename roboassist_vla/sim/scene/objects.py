@@ -13,6 +13,7 @@ their colour, since that is what identifies the class).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -50,6 +51,10 @@ class ObjectClass:
         footprint_radius: radius of a disc on the floor plane that contains the object's footprint
             (used to spawn objects without overlap), m.
         palette: body colours to choose from (RGBA).
+        hands: how many hands grasp it: 2 for a class no single hand spans or lifts (its grasp task
+            drives both arms and counts both hands' contacts).
+        squared_yaw: when it is a task's target, it lies squared with the table edges, its yaw within
+            this many rad of the table's (``None``: any yaw, uniform in [-pi, pi)).
     """
 
     name: str
@@ -59,6 +64,14 @@ class ObjectClass:
     rest_height: float
     footprint_radius: float
     palette: tuple[tuple[float, float, float, float], ...]
+    hands: int = 1
+    squared_yaw: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.hands not in (1, 2):
+            raise ConfigError(f"objects.{self.name}.hands", self.hands, "1 or 2")
+        if self.squared_yaw is not None and not 0.0 <= self.squared_yaw <= math.pi:
+            raise ConfigError(f"objects.{self.name}.squared_yaw", self.squared_yaw, "in [0, pi] rad, or None")
 
 
 # A quaternion that turns a cylinder/capsule's axis (+z) onto +x: a rotation of 90 degrees about +y.
@@ -217,7 +230,14 @@ def _surgical_drape() -> ObjectClass:
 
 
 def _aluminum_box() -> ObjectClass:
-    # A sterilisation container (transport box): 30 x 18 x 9 cm, ~1 kg, lid rim and end handles.
+    # A sterilisation container (transport box): 30 x 18 x 9 cm, ~1 kg, lid rim and end handles (8 cm
+    # wide, 1.2 cm thick, 2.4 cm proud of the end faces). No Inspire hand spans it (a 9 cm palm against
+    # 18-35 cm), and lifted by one end the far end stays on the table: it is carried with two hands, one
+    # on each end, as people carry it. Scrub staff set these containers down squared with the edges of
+    # the back table (``squared_yaw``: within 0.1 rad, ~6 deg), and the two-hand grasp needs the handles
+    # to the robot's left and right: turned, the far handle lies further ahead (2.3 cm at 0.13 rad) at
+    # the edge of the arms' reach. BimanualGraspExpert, box held >= 12 cm after the lift: within 0.1 rad
+    # 50/50 seeds; 0.2 rad 11/12; 0.35 rad 4/12 (seeds 0-11).
     return ObjectClass(
         name="aluminum_box",
         parts=(
@@ -231,6 +251,8 @@ def _aluminum_box() -> ObjectClass:
         rest_height=0.04,
         footprint_radius=0.19,
         palette=((0.78, 0.79, 0.8, 1.0), (0.7, 0.72, 0.75, 1.0), (0.82, 0.8, 0.76, 1.0)),
+        hands=2,
+        squared_yaw=0.1,
     )
 
 
@@ -282,6 +304,25 @@ def _part_volume(part: Part) -> float:
     if part.type == _G.mjGEOM_SPHERE:
         return 4.0 / 3.0 * np.pi * s[0] ** 3
     raise ConfigError("objects.part.type", part.type, "box, cylinder or sphere")
+
+
+def footprint_half_extents(cls: ObjectClass) -> tuple[float, float]:
+    """Half extents (m) along the object frame's x and y of the box that holds every part's floor
+    projection (cylinders and spheres counted as their bounding boxes)."""
+    corners = []
+    for part in cls.parts:
+        s = part.size
+        half = (
+            s
+            if part.type == _G.mjGEOM_BOX
+            else ((s[0],) * 3 if part.type == _G.mjGEOM_SPHERE else (s[0], s[0], s[1]))
+        )
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, np.asarray(part.quat, dtype=float))
+        extent = np.abs(rot.reshape(3, 3)) @ np.asarray(half[:3], dtype=float)
+        corners.append(np.abs(np.asarray(part.pos[:2])) + extent[:2])
+    hx, hy = np.max(corners, axis=0)
+    return float(hx), float(hy)
 
 
 def add_object(

@@ -18,7 +18,7 @@ import mujoco
 import numpy as np
 
 from roboassist_vla.sim.exceptions import ConfigError
-from roboassist_vla.sim.scene.objects import ObjectClass
+from roboassist_vla.sim.scene.objects import ObjectClass, footprint_half_extents
 from roboassist_vla.sim.scene.surgeon import WORKING, ArmPose, SurgeonPose
 from roboassist_vla.sim.scene.tables import STERILE_TABLE, TableConfig
 
@@ -70,11 +70,20 @@ class RandomizationConfig:
 @dataclass(frozen=True)
 class SpawnRegion:
     """Where to put one object: a world-frame (x, y) centre and half extents (m), on ``table``.
-    The object's footprint is kept inside the table top."""
+    The object's footprint is kept inside the table top.
+
+    ``squared_yaw``: the object lies squared with the table, its yaw within this many rad of the
+    table's, and the table keeps its footprint box turned that far (tighter than its footprint disc:
+    an oblong object can lie nearer the edge); ``None``: any yaw (uniform in [-pi, pi)), disc footprint.
+    ``clear_radius``: objects placed after it keep out of a disc of this radius around it (m; ``None``:
+    its footprint disc), e.g. room for the hands that grasp it.
+    """
 
     table: str
     center: tuple[float, float]
     half_extents: tuple[float, float] = (0.0, 0.0)
+    squared_yaw: float | None = None
+    clear_radius: float | None = None
 
 
 @dataclass(frozen=True)
@@ -118,11 +127,23 @@ def _jitter_tables(
     return out
 
 
-def _clamp_to_table(table: TableConfig, xy: np.ndarray, radius: float) -> np.ndarray:
-    """Move ``xy`` (world) so that a disc of ``radius`` around it lies on the table top."""
+def _clamp_to_table(table: TableConfig, xy: np.ndarray, reach: float | np.ndarray) -> np.ndarray:
+    """Move ``xy`` (world) so that a footprint reaching ``reach`` (m: a disc's radius, or the half
+    extents along the table's x and y) around it lies on the table top."""
     local = table.rotation().T @ (xy - np.asarray(table.center))
-    room = np.maximum(table.half_extents - radius, 0.0)
+    room = np.maximum(table.half_extents - reach, 0.0)
     return table.to_world(np.clip(local, -room, room))
+
+
+def turned_half_extents(half: tuple[float, float], max_yaw: float) -> np.ndarray:
+    """Half extents (m) along the unturned x and y of a ``half`` box turned by any yaw in
+    [-max_yaw, max_yaw] (rad): each extent is h_a cos t + h_b sin t, largest at ``max_yaw`` or where
+    it peaks (t = atan(h_b / h_a))."""
+    out = []
+    for a, b in ((half[0], half[1]), (half[1], half[0])):
+        t = min(max_yaw, math.atan2(b, a))
+        out.append(a * math.cos(t) + b * math.sin(t))
+    return np.array(out)
 
 
 def _place_objects(
@@ -145,16 +166,22 @@ def _place_objects(
         if region.table not in tables:
             raise ConfigError("spawn.table", region.table, f"one of {list(tables)}")
         table = tables[region.table]
-        radius = cls.footprint_radius + cfg.table_edge_margin
+        squared = region.squared_yaw
+        footprint = cls.footprint_radius if squared is None else turned_half_extents(
+            footprint_half_extents(cls), squared if cfg.object_yaw and cfg.enabled else 0.0)  # fmt: skip
         for _ in range(_MAX_TRIES):
             xy = np.asarray(region.center) + rng.uniform(-1.0, 1.0, 2) * np.asarray(region.half_extents)
-            xy = _clamp_to_table(table, xy, radius)
+            xy = _clamp_to_table(table, xy, footprint + cfg.table_edge_margin)
             if all(np.linalg.norm(xy - p) >= r + cls.footprint_radius for p, r, _ in placed):
                 break
         else:
             raise ConfigError("objects", list(classes), f"a set that fits on {region.table} (placing {name})")
-        yaw = float(rng.uniform(-math.pi, math.pi)) if cfg.object_yaw and cfg.enabled else 0.0
-        placed.append((xy, cls.footprint_radius, name))
+        yaw = 0.0
+        if cfg.object_yaw and cfg.enabled:  # one draw either way: the stream of the next objects is kept
+            yaw = float(rng.uniform(-math.pi, math.pi)) if squared is None else (
+                table.yaw + float(rng.uniform(-squared, squared)))  # fmt: skip
+        keep_out = cls.footprint_radius if region.clear_radius is None else region.clear_radius
+        placed.append((xy, keep_out, name))
         # 1 mm above the top: the object settles onto it in the first steps instead of starting in
         # penetration.
         poses[name] = ObjectPose((float(xy[0]), float(xy[1]), table.height + cls.rest_height + 0.001), yaw)

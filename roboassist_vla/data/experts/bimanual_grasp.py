@@ -1,0 +1,300 @@
+"""The two-hand grasp expert for a two-hand class in :class:`~roboassist_vla.envs.tasks.GraspEnv`
+(the aluminium box: ``ObjectClass.hands == 2``), as people carry a sterilisation container: a hand
+under each end handle, lift.
+
+The same script and machinery as :class:`~roboassist_vla.data.experts.grasp.GraspExpert`, for both
+palms at once: one :class:`~roboassist_vla.control.CartesianArmController` with a goal per side (one
+IK solve moves both arms), the Inspire hands' servo targets from a
+:class:`~roboassist_vla.control.HandController`, the seeded :class:`GraspTiming`:
+
+1. ``reach``: both palms, turned up, to waypoints above the pre-grasp poses; thumbs set as posts.
+2. ``pregrasp``: down beside the two ends, outside the handles and below them.
+3. ``approach``: in, each palm sliding under its handle.
+4. ``close``: the palms rise against the handles' undersides while the fingers curl up in front of
+   the handles' front ends, then settle.
+5. ``lift``: both palms straight up, slower; ``hold`` keeps the lifted pose.
+
+Why hands under the handles (measured on seeds 0-9): palms squeezing the handles' outer faces (1.2 cm
+tall) held the 1.1 kg box only by friction at the handles' corners; the wrists yielded ~0.1 rad under
+the squeeze, the box pivoted about one corner of each handle (30-46 deg) and slid 5 cm down the palms,
+none of 6 lifts reaching 12 cm. Carried on the palms, the box is held by its weight, not by friction.
+The palms stay level: pointing the fingers 0.25 rad down (more reach, per the IK) tilted the support
+and the box slid off the fingers (1 of 8 hard seeds held, against 4 level).
+
+Poses are in the robot (pelvis) frame, from the object's privileged pose in ``info``. The box is
+symmetric under a half turn, so each palm takes the end on its own side. Lengths in metres, angles in
+radians, times in control steps.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import mink
+import numpy as np
+
+from roboassist_vla.control import (
+    ArmIK,
+    ArmIKConfig,
+    CartesianArmConfig,
+    CartesianArmController,
+    HandController,
+    PalmTarget,
+)
+from roboassist_vla.data.experts.base import ScriptedExpert
+from roboassist_vla.data.experts.grasp import GraspTiming
+from roboassist_vla.data.experts.grasp_frames import in_robot_frame
+
+if TYPE_CHECKING:
+    from roboassist_vla.envs.tasks import GraspEnv
+
+SIDES = ("left", "right")
+
+
+@dataclass(frozen=True)
+class BimanualGraspStyle:
+    """Where the two palms hold a two-handled object, in its frame (x along the handles' axis, y across
+    them, z up): palms up, each under its handle, fingers along y.
+
+    Attributes:
+        end_face: distance from the object's origin to each end face (under the handles) along x, m.
+        handle_bottom: height of the handles' undersides above the object's origin, m.
+        handle_half_width: half the handles' extent along y, m.
+        clearance: gap between the palm's inner edge and the end face, and between the curled fingers
+            and the handle's front end, m.
+        below: how far under the handle the palm slides in before it rises to it, m (at 1.2 cm the
+            palms of seeds 7 and 15, a few mm higher than commanded, caught the handles' outer faces and
+            the box dropped after the lift: 48/50 held; at 1.8 cm, 50/50).
+        pregrasp: how far outside its under-handle spot each palm waits before the approach, m.
+        press: how far above the handle's underside the palm is raised while the fingers close, m (the
+            arm's joint PD turns it into a force; it keeps the palm on the handle).
+        preshape: hand shape held from the start until closing, fractions (thumb yaw, thumb flex, index,
+            middle, ring, little): the thumb opposed and flexed, a post over the palm's middle just
+            outside the handle's outer face (the claw pinch's thumb); left in the palm plane, the 9.5 cm
+            thumb points out past the palm and met a distractor beside the box (seed 20).
+        closed: the closed hand shape, fractions: the fingers curl up in front of the handle's front end.
+        lift: how far to lift, m.
+        lift_speed: the palms' speed while lifting, m/s (scaled by the episode's speed factor).
+        jitter: max grasp-point noise per axis (along x, along y, up), m.
+    """
+
+    end_face: float = 0.15
+    handle_bottom: float = 0.024
+    handle_half_width: float = 0.04
+    clearance: float = 0.004
+    below: float = 0.018
+    pregrasp: float = 0.03
+    press: float = 0.01
+    preshape: tuple[float, float, float, float, float, float] = (1.0, 1.0, 0.0, 0.0, 0.0, 0.0)
+    closed: tuple[float, float, float, float, float, float] = (1.0, 1.0, 0.5, 0.5, 0.5, 0.5)
+    lift: float = 0.15
+    lift_speed: float = 0.1
+    jitter: tuple[float, float, float] = (0.003, 0.003, 0.002)
+
+
+BIMANUAL_STYLES: dict[str, BimanualGraspStyle] = {"aluminum_box": BimanualGraspStyle()}
+
+# The arm posture the IK is pulled toward: the right arm's solution under the right handle (seed 2),
+# mirrored for the left. Pulled only toward the seed (the IK's default), the left arm of seed 0 turned
+# its palm up with the shoulder yaw (+1.6 rad) instead of the wrist roll, a posture with no reach to
+# spare (its palm 0.8-1.6 cm short of the pre-grasp pose). On the 10 hardest seeds the pull turned
+# one drop into a hold and the lifts that sagged to 11.1-11.3 cm reached 12 cm.
+_CARRY_RIGHT = {"shoulder_pitch": -0.47, "shoulder_roll": -0.04, "shoulder_yaw": -0.67, "elbow": 0.85,
+                "wrist_roll": 1.2, "wrist_pitch": 0.27, "wrist_yaw": 0.45}  # fmt: skip
+_MIRRORED = {"shoulder_roll", "shoulder_yaw", "wrist_roll", "wrist_yaw"}
+CARRY_POSTURE: dict[str, float] = {
+    f"{side}_{joint}_joint": (-angle if side == "left" and joint in _MIRRORED else angle)
+    for side in SIDES
+    for joint, angle in _CARRY_RIGHT.items()
+}
+POSTURE_COST = 1e-2
+# A phase also ends once the commanded poses are reached and both palms have moved slower than
+# STILL_SPEED (m/s) for STILL_STEPS control steps (GraspTiming.max_phase_steps is the last resort).
+STILL_SPEED = 0.01
+STILL_STEPS = 5
+
+# Palm site orientations in the robot frame (wrist frame: fingers +x, palm normal +-y toward the body's
+# midline, thumb +z): palm up, fingers forward, thumb out to the side; a turn about the fingers' axis.
+_PALM_UP = {"left": mink.SO3.from_x_radians(-math.pi / 2.0), "right": mink.SO3.from_x_radians(math.pi / 2.0)}
+
+
+def handle_axis(obj: mink.SE3) -> tuple[np.ndarray, float]:
+    """(unit vector from the object's origin toward its robot-left end, the object's turn from squared
+    about z (rad)), robot frame; the object's x axis is its handles' axis, symmetric under a half turn."""
+    axis = obj.rotation().as_matrix()[:, 0].copy()
+    axis[2] = 0.0
+    axis /= max(float(np.linalg.norm(axis)), 1e-9)
+    if axis[1] < 0.0:
+        axis = -axis
+    return axis, math.atan2(-axis[0], axis[1])
+
+
+def bimanual_palm_poses(
+    style: BimanualGraspStyle,
+    obj: mink.SE3,
+    out: float = 0.0,
+    up: float = 0.0,
+    jitter: dict[str, np.ndarray] | None = None,
+) -> dict[str, tuple[np.ndarray, mink.SO3]]:
+    """Side -> (palm site point, orientation), robot frame, for an object at ``obj``: each palm up
+    under its handle, ``out`` m further out along the handles' axis and its surface ``up`` m above
+    the handle's underside (negative: below)."""
+    toward_left, yaw = handle_axis(obj)
+    turn = mink.SO3.from_z_radians(yaw)
+    forward = turn.apply(np.array([1.0, 0.0, 0.0]))
+    # The Inspire palm (9 x 7.2 cm, its site 2 cm off the surface and 3.15 cm behind the finger roots):
+    # inner edge ``clearance`` from the end face, finger roots ``clearance`` past the handle's front end.
+    lateral = style.end_face + 0.036 + style.clearance + out
+    along = style.handle_half_width + style.clearance - 0.0315 + 0.008  # + the fingers' radius
+    height = style.handle_bottom + 0.02 + up
+    poses = {}
+    for side in SIDES:
+        outward = toward_left if side == "left" else -toward_left
+        noise = np.zeros(3) if jitter is None else jitter[side]
+        point = (
+            obj.translation()
+            + outward * (lateral + noise[0])
+            + forward * (along + noise[1])
+            + np.array([0.0, 0.0, height + noise[2]])
+        )
+        poses[side] = (point, turn @ _PALM_UP[side])
+    return poses
+
+
+class BimanualGraspExpert(ScriptedExpert):
+    """Scripted two-hand grasp-and-lift of ``env.target`` (a two-hand class) in a :class:`GraspEnv`
+    whose action drives both arms (``arms="both"``).
+
+    Args:
+        env: the environment the expert drives (its model is used for IK; its state is privileged).
+        style: overrides the class's :data:`BIMANUAL_STYLES` entry.
+        timing: speeds and durations (:class:`GraspTiming`, as the one-hand expert's).
+    """
+
+    phases = ("reach", "pregrasp", "approach", "close", "lift", "hold")
+
+    def __init__(
+        self, env: GraspEnv, style: BimanualGraspStyle | None = None, timing: GraspTiming | None = None
+    ) -> None:
+        if env.layout.sides != SIDES:
+            raise ValueError(f"env.arms={env.layout.arms!r}: the two-hand grasp needs 'both'")
+        self.env = env
+        self.style = style or BIMANUAL_STYLES[env.target]
+        self.timing = timing or GraspTiming()
+        robot = env.scene.robot
+        self.ik = ArmIK(env.model, robot, ArmIKConfig(max_iterations=40, position_tolerance=0.02,
+                                                      posture_cost=POSTURE_COST),
+                        rest_pose=CARRY_POSTURE, mocap_source=env.data)  # fmt: skip
+        self.hands = HandController(env.model, robot)
+        self.arm = CartesianArmController(self.ik, CartesianArmConfig(dt=env.control_dt))
+        self._arm_joints = {s: env.layout.arm_joints()[7 * i : 7 * i + 7] for i, s in enumerate(SIDES)}
+        self._arm_qpos = np.array([env.model.joint(j).qposadr[0] for j in env.layout.arm_joints()])
+        super().__init__()
+
+    # ------------------------------------------------------------------------------------ episode
+    def _on_reset(self) -> None:
+        t, rng = self.timing, self.rng
+        scale = self._speed_scale = 1.0 + rng.uniform(-t.variation, t.variation)
+        self.arm = CartesianArmController(
+            self.ik,
+            CartesianArmConfig(max_speed=t.speed * scale, max_angular_speed=t.angular_speed * scale,
+                               dt=self.env.control_dt),
+        )  # fmt: skip
+        self._jitter = {s: rng.uniform(-1.0, 1.0, size=3) * np.asarray(self.style.jitter) for s in SIDES}
+        self._dwell = int(rng.integers(t.dwell[0], t.dwell[1] + 1))
+        self._close_steps = int(rng.integers(t.close_steps[0], t.close_steps[1] + 1))
+        self._settle_steps = int(rng.integers(t.settle_steps[0], t.settle_steps[1] + 1))
+        self._closure = 0.0
+        self._goal_set = False
+        self._last_arm: np.ndarray | None = None
+        self._last_palms: np.ndarray | None = None
+        self._still_steps = 0
+
+    # ------------------------------------------------------------------------------------ geometry
+    def palm_poses(
+        self, info: dict[str, Any], out: float = 0.0, up: float = 0.0
+    ) -> dict[str, tuple[np.ndarray, mink.SO3]]:
+        """Side -> (palm point, orientation), robot frame (see :func:`bimanual_palm_poses`)."""
+        obj = in_robot_frame(self.env.data, info["object_poses"][self.env.target])
+        return bimanual_palm_poses(self.style, obj, out, up, self._jitter)
+
+    def _set_goal(self, info: dict[str, Any]) -> None:
+        qpos, style = self.env.data.qpos, self.style
+        if self.phase in ("reach", "pregrasp", "approach", "close"):
+            out = style.pregrasp if self.phase in ("reach", "pregrasp") else 0.0
+            up = {"reach": self.timing.reach_height, "close": style.press}.get(self.phase, -style.below)
+            for side, (point, palm) in self.palm_poses(info, out, up).items():
+                self.arm.set_goal(qpos, PalmTarget(side, tuple(point.tolist()), tuple(palm.wxyz.tolist())))
+        elif self.phase == "lift":  # straight up from the held goals, slower: the arms carry the box
+            self.arm.cfg.max_speed = style.lift_speed * self._speed_scale
+            for side in SIDES:
+                goal = self.arm.goals[side]
+                self.arm.goals[side] = mink.SE3.from_rotation_and_translation(
+                    goal.rotation(), goal.translation() + np.array([0.0, 0.0, style.lift])
+                )
+        self._goal_set = True
+
+    # ------------------------------------------------------------------------------------ control
+    def act(self, obs: dict[str, Any], info: dict[str, Any]) -> np.ndarray:
+        if not self._goal_set and self.phase not in ("hold", "done"):
+            self._set_goal(info)
+        self.steps_in_phase += 1
+        if self.phase == "close":
+            self._closure = min(1.0, self.steps_in_phase / self._close_steps)
+        result = self.arm.step(self._commanded_qpos()) if self.arm.goals else None
+        if result is not None and result.joint_targets:
+            self._last_arm = np.array([result.joint_targets[j] for s in SIDES for j in self._arm_joints[s]])
+        elif self._last_arm is None:  # hold where the arms are
+            state = np.asarray(obs["agent_pos"], dtype=float)
+            self._last_arm = np.concatenate([state[0:7], state[13:20]])
+        pre = np.asarray(self.style.preshape)
+        fractions = pre + (np.asarray(self.style.closed) - pre) * self._closure
+        action = []
+        for i, side in enumerate(SIDES):
+            hand = list(self.hands.fraction_targets(side, fractions).values())
+            action.append(np.concatenate([self._last_arm[7 * i : 7 * i + 7], hand]))
+        self._maybe_advance()
+        return np.concatenate(action).astype(np.float32)
+
+    def _commanded_qpos(self) -> np.ndarray:
+        """The state with both arms where they were last commanded (as GraspExpert: solving from the
+        measured, lagging arms feeds the joint PD's tracking error back into the targets)."""
+        qpos = self.env.data.qpos.copy()
+        if self._last_arm is not None:
+            qpos[self._arm_qpos] = self._last_arm
+        return qpos
+
+    def _palm_error(self) -> float:
+        """The larger distance (m) of a measured palm site from its goal; also counts the steps the
+        palms have been still (:data:`STILL_SPEED`)."""
+        qpos = self.env.data.qpos
+        palms = np.array([self.arm.palm_in_world(qpos, s).translation() for s in SIDES])
+        moved = (
+            np.inf
+            if self._last_palms is None
+            else float(np.max(np.linalg.norm(palms - self._last_palms, axis=1)))
+        )
+        self._still_steps = self._still_steps + 1 if moved < STILL_SPEED * self.env.control_dt else 0
+        self._last_palms = palms
+        goals = np.array([self.arm.goals[s].translation() for s in SIDES])
+        return float(np.max(np.linalg.norm(palms - goals, axis=1)))
+
+    def _maybe_advance(self) -> None:
+        n = self.steps_in_phase
+        if self.phase == "hold":
+            return
+        if self.phase == "close":
+            if n >= self._close_steps + self._settle_steps:
+                self.advance()
+                self._goal_set = False
+            return
+        commanded = all(self.arm.at_goal(s, tolerance=1e-3) for s in SIDES)
+        error = self._palm_error()
+        # A palm the IK brings only near its goal (a best effort at the arm's reach) or that rests on
+        # the object stops short of the goal: once it stands still, waiting longer gains nothing.
+        reached = commanded and (error < self.timing.settle_error or self._still_steps >= STILL_STEPS)
+        if (reached and n >= self._dwell) or n >= self.timing.max_phase_steps:
+            self.advance()
+            self._goal_set = False
