@@ -18,7 +18,7 @@ from lerobot.envs.configs import EnvConfig
 from lerobot.utils.constants import ACTION, OBS_IMAGES, OBS_STATE
 
 from roboassist_vla.envs.layout import ActionLayout
-from roboassist_vla.envs.registration import EPISODE_STEPS, NAMESPACE, TASKS, register_envs
+from roboassist_vla.envs.registration import EPISODE_STEPS, NAMESPACE, TASKS, register_envs, task_arms
 from roboassist_vla.sim.exceptions import ConfigError
 
 
@@ -34,7 +34,8 @@ class RoboAssistEnvConfig(EnvConfig):
         obs_type: ``pixels_agent_pos`` or ``state``.
         camera_name: comma-separated camera keys (``global``, ``head``, ``wrist``, ...).
         observation_height, observation_width: training resolution, pixels.
-        arms: ``right``, ``left`` or ``both`` (sets the action/state size).
+        arms: ``right``, ``left`` or ``both`` (sets the action/state size); unset: the task's own
+            (:func:`~roboassist_vla.envs.registration.task_arms`: both for ``grasp_aluminum_box``).
     """
 
     task: str = "grasp_bottle"
@@ -47,13 +48,15 @@ class RoboAssistEnvConfig(EnvConfig):
     observation_width: int = 96
     visualization_height: int = 240
     visualization_width: int = 320
-    arms: str = "right"
+    arms: str | None = None
     features: dict[str, PolicyFeature] = field(default_factory=dict)
     features_map: dict[str, str] = field(default_factory=lambda: {ACTION: ACTION, "agent_pos": OBS_STATE})
 
     def __post_init__(self) -> None:
         if self.task not in TASKS:
             raise ConfigError("env.task", self.task, f"one of {list(TASKS)}")
+        if self.arms is None:
+            self.arms = task_arms(self.task)
         layout = ActionLayout(self.arms, base=self.task == "workflow")  # type: ignore[arg-type]
         self.features[ACTION] = PolicyFeature(type=FeatureType.ACTION, shape=(layout.action_dim,))
         self.features["agent_pos"] = PolicyFeature(type=FeatureType.STATE, shape=(layout.state_dim,))

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
+from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES, OBJECT_CLASSES
 
 NAMESPACE = "gym_roboassist"
 # Episode lengths in control steps at 30 fps.
@@ -33,6 +33,13 @@ def task_ids() -> dict[str, tuple[str, dict, int]]:
 
 
 TASKS: tuple[str, ...] = tuple(task_ids())
+
+
+def task_arms(task: str) -> str:
+    """The arms ``task`` drives unless told otherwise: both for the grasp of a two-hand class (the
+    aluminium box), the right arm for every other task."""
+    cls = OBJECT_CLASSES.get(task.removeprefix("grasp_")) if task.startswith("grasp_") else None
+    return "both" if cls is not None and cls.hands == 2 else "right"
 
 
 def gym_id(task: str) -> str:

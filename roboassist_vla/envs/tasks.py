@@ -40,6 +40,7 @@ from roboassist_vla.envs.predicates import (
     omega_violation,
     place_check,
 )
+from roboassist_vla.envs.registration import task_arms
 from roboassist_vla.sim.exceptions import ConfigError
 from roboassist_vla.sim.scene import objects as scene_objects
 from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
@@ -81,7 +82,8 @@ BIMANUAL_CLEAR_RADIUS = 0.28
 
 def grasp_arms(object_class: str) -> ArmSelection:
     """The arms :class:`GraspEnv` drives for ``object_class`` by default: both for a two-hand class."""
-    return "both" if scene_objects.object_class(object_class, "env.object_class").hands == 2 else "right"
+    scene_objects.object_class(object_class, "env.object_class")
+    return task_arms(f"grasp_{object_class}")  # type: ignore[return-value]
 
 
 def _reach(side: str) -> tuple[float, float]:

@@ -145,6 +145,17 @@ def test_workflow_config_adds_the_base_to_action_and_state():
     assert cfg.features["action"].shape == (29,) and cfg.features["agent_pos"].shape == (29,)
 
 
+def test_configs_default_to_the_tasks_own_arms():
+    """A two-hand grasp task gets both arms unless told otherwise; every other task the right arm."""
+    from roboassist_vla.robots.sim_g1.configuration_sim_g1 import SimG1Config
+
+    assert RoboAssistEnvConfig(task="grasp_aluminum_box", obs_type="state").features["action"].shape == (26,)
+    assert RoboAssistEnvConfig(task="grasp_bottle", obs_type="state").features["action"].shape == (13,)
+    assert RoboAssistEnvConfig(task="place", obs_type="state", arms="left").arms == "left"
+    assert SimG1Config(task="grasp_aluminum_box").layout.action_dim == 26
+    assert SimG1Config(task="handover").layout.action_dim == 13
+
+
 def test_lerobot_plugin_discovery_registers_the_config():
     """What ``--env.discover_packages_path=roboassist_vla.envs`` makes lerobot's CLIs do."""
     from lerobot.configs.parser import load_plugin

@@ -9,7 +9,7 @@ from lerobot.robots.config import RobotConfig
 from roboassist_vla.control.hand_control import PRESETS
 from roboassist_vla.envs.base import CAMERA_KEYS
 from roboassist_vla.envs.layout import ActionLayout
-from roboassist_vla.envs.registration import TASKS
+from roboassist_vla.envs.registration import TASKS, task_arms
 from roboassist_vla.robots.exceptions import RobotConfigError
 
 ROBOT_TYPE = "roboassist_sim_g1"
@@ -29,7 +29,8 @@ class SimG1Config(RobotConfig):
             state-only robot (no rendering). Not ``cameras``: LeRobot's RobotConfig reads that name
             as a dict of camera configs.
         width, height: camera resolution, pixels.
-        arms: ``right``, ``left`` or ``both`` (the joints of the action and the state).
+        arms: ``right``, ``left`` or ``both`` (the joints of the action and the state); unset: the
+            task's own (both for ``grasp_aluminum_box``).
         fps: simulation control rate, Hz: one ``send_action`` advances the physics by ``1 / fps`` s.
         max_linear_speed, max_angular_speed: end-effector commands are clipped to these, m/s and rad/s.
         max_lead: the palm goal may run at most this far ahead of the measured palm, m (a blocked
@@ -46,7 +47,7 @@ class SimG1Config(RobotConfig):
     camera_names: str = "global,head,wrist"
     width: int = 96
     height: int = 96
-    arms: str = "right"
+    arms: str | None = None
     fps: int = 30
     max_linear_speed: float = 0.3
     max_angular_speed: float = 1.5
@@ -62,6 +63,8 @@ class SimG1Config(RobotConfig):
         for cam in self.camera_keys:
             if cam not in CAMERA_KEYS:
                 raise RobotConfigError("robot.camera_names", cam, f"one of {list(CAMERA_KEYS)}")
+        if self.arms is None:
+            self.arms = task_arms(self.task)
         if self.arms not in ("right", "left", "both"):
             raise RobotConfigError("robot.arms", self.arms, "'right', 'left' or 'both'")
         for name in ("width", "height"):
