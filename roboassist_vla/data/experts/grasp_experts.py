@@ -10,12 +10,17 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from roboassist_vla.data.experts.base import ScriptedExpert
+from roboassist_vla.data.experts.edge_grasp import EdgeGraspExpert
 from roboassist_vla.data.experts.grasp import GraspExpert
 
 if TYPE_CHECKING:
     from roboassist_vla.envs.tasks import GraspEnv
 
-GRASP_EXPERT_CLASSES: dict[str, type[ScriptedExpert]] = {}
+GRASP_EXPERT_CLASSES: dict[str, type[ScriptedExpert]] = {
+    # Flat boxes: dragged to the table edge until they overhang, then pinched (edge_grasp.py).
+    "gauze": EdgeGraspExpert,
+    "surgical_drape": EdgeGraspExpert,
+}
 """Object class name -> the expert class that grasps it (classes not listed: :class:`GraspExpert`)."""
 
 
