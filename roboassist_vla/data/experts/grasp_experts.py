@@ -11,12 +11,19 @@ from typing import TYPE_CHECKING
 
 from roboassist_vla.data.experts.base import ScriptedExpert
 from roboassist_vla.data.experts.bimanual_grasp import BimanualGraspExpert
+from roboassist_vla.data.experts.edge_grasp import EdgeGraspExpert
 from roboassist_vla.data.experts.grasp import GraspExpert
 
 if TYPE_CHECKING:
     from roboassist_vla.envs.tasks import GraspEnv
 
-GRASP_EXPERT_CLASSES: dict[str, type[ScriptedExpert]] = {"aluminum_box": BimanualGraspExpert}
+GRASP_EXPERT_CLASSES: dict[str, type[ScriptedExpert]] = {
+    # Flat boxes: dragged to the table edge until they overhang, then pinched (edge_grasp.py).
+    "gauze": EdgeGraspExpert,
+    "surgical_drape": EdgeGraspExpert,
+    # Carried with two hands, one under each end handle (bimanual_grasp.py).
+    "aluminum_box": BimanualGraspExpert,
+}
 """Object class name -> the expert class that grasps it (classes not listed: :class:`GraspExpert`)."""
 
 
