@@ -45,7 +45,18 @@ POWER_GRASP = HandPreset("power_grasp", (0.0, 0.0, 1.0, 1.0, 1.0, 1.0))
 # post (its tip ~4 cm below the palm surface, under the middle finger); index and middle curl down in
 # front of the object and press it against the thumb; ring and little tucked out of the way.
 PINCH = HandPreset("pinch", (1.0, 1.0, 0.56, 0.56, 0.95, 0.95))
-PRESETS: dict[str, HandPreset] = {p.name: p for p in (OPEN, POWER_GRASP, PINCH)}
+# The claw for a flat object (8 mm tall; the middle phalanges of index and middle stop ~1 cm short of it at
+# 0.56): all four fingers curl fully, sweeping the object back onto the thumb post and hooking over it
+# (surgical instrument at the claw's 25 yaws of the 50 benchmark seeds: 22/25, PINCH 18/25; the 16 mm
+# syringe blocks them: 7/25, PINCH 23/25).
+FLAT_CLAW = HandPreset("flat_claw", (1.0, 1.0, 0.95, 0.95, 0.95, 0.95))
+# A lateral pinch of a thin object lying along the fingers under the palm (palm down): middle and ring
+# curl down beside the object as a wall, the index curls under the palm above it as a roof, and the
+# opposed thumb, swung down on the other side, flexes across under the palm and presses the object
+# against the wall (the thumb tip sweeps ~1 cm above the table at full yaw; measured in the palm-site
+# frame: middle tip 3.8 cm below the site at 0.6, index 1.8 cm below at 0.95).
+LATERAL_PINCH = HandPreset("lateral_pinch", (1.0, 1.0, 0.95, 0.6, 0.6, 0.0))
+PRESETS: dict[str, HandPreset] = {p.name: p for p in (OPEN, POWER_GRASP, PINCH, FLAT_CLAW, LATERAL_PINCH)}
 
 
 class HandController:

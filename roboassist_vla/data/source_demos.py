@@ -9,7 +9,8 @@ the episode, so everything the recording did not store is recovered from the rep
   of the step's action (forward kinematics of the command, not the lagging measured pose, so a
   re-targeted command keeps the source's tracking lag);
 - the skill's **reference frame** (robot frame) at the episode's start: the target object for grasp
-  (position and yaw, the yaw reduced by the grasp style's symmetry period), the handover table's
+  (position and yaw; the yaw is the symmetric turn of the object that the episode's grasp takes, the
+  one nearest where the arm reaches: ``grasp.style_for``, ``yaw_center``), the handover table's
   target area for place, the handover zone (the surgeon's receiving palm) for handover;
 - the **contact event**: the first step at which the object touches what the skill is about (the
   hand for grasp, the table top for place, the surgeon's hand for handover).
@@ -32,7 +33,6 @@ Lengths in metres; "robot frame" is the pelvis frame.
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -150,11 +150,6 @@ def _episode_actions(root: Path) -> dict[int, np.ndarray]:
 
 
 # ------------------------------------------------------------------------------------------ frames
-def _yaw(rotation: mink.SO3) -> float:
-    m = rotation.as_matrix()
-    return math.atan2(m[1, 0], m[0, 0])
-
-
 def _yaw_frame(position: np.ndarray, yaw: float) -> mink.SE3:
     """A gravity-aligned frame: ``position`` (m) and a turn of ``yaw`` (rad) about z."""
     import mink
@@ -167,7 +162,7 @@ def reference_frame(env: RoboAssistEnv, skill: str) -> mink.SE3:
     (see the module docstring). Every frame is gravity-aligned (a yaw about z)."""
     import mink
 
-    from roboassist_vla.data.experts.grasp import GRASP_STYLES
+    from roboassist_vla.data.experts.grasp import GRASP_STYLES, grasp_frame_yaw, style_for
     from roboassist_vla.data.experts.grasp_frames import pelvis_pose
     from roboassist_vla.sim.scene.tables import HANDOVER_TABLE
 
@@ -175,12 +170,11 @@ def reference_frame(env: RoboAssistEnv, skill: str) -> mink.SE3:
     robot = pelvis_pose(d)
     if skill == "grasp":
         body, _ = env.object_ids(env.target)
-        style = GRASP_STYLES[env.target]
         obj = robot.inverse() @ mink.SE3.from_rotation_and_translation(mink.SO3(d.xquat[body]), d.xpos[body])
+        style = style_for(GRASP_STYLES[env.target], obj)  # the grasp the expert uses for this object turn
         yaw = 0.0  # a class grasped the same way at every yaw (a bottle): the robot's heading
-        if style.follow_yaw:  # the same grasp fits every symmetric turn: the one nearest the robot's heading
-            period = style.yaw_period
-            yaw = (_yaw(obj.rotation()) + period / 2.0) % period - period / 2.0
+        if style.follow_yaw:  # the symmetric turn the grasp frame takes (nearest where the arm reaches)
+            yaw = grasp_frame_yaw(style, obj) - style.palm_yaw
         return _yaw_frame(obj.translation(), yaw)  # already in the robot frame
     if skill == "place":
         area = env.target_area()

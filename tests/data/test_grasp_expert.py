@@ -7,7 +7,13 @@ import numpy as np
 import pytest
 
 from roboassist_vla.data.experts import GraspExpert, run_episode
-from roboassist_vla.data.experts.grasp import grasp_palm_pose, with_style
+from roboassist_vla.data.experts.grasp import (
+    GRASP_STYLES,
+    grasp_frame_yaw,
+    grasp_palm_pose,
+    style_for,
+    with_style,
+)
 from roboassist_vla.envs.tasks import GraspEnv
 
 BEST_CLASS = "bottle"
@@ -77,23 +83,85 @@ def test_closing_the_hand_10_cm_away_fails(env):
     )  # closed and lifting; the object stayed put
 
 
-# Seeds the 50-seed benchmark counts as successes for the claw pinch of the thin classes.
-PINCH_SEEDS = {"syringe": 1, "surgical_instrument": 2}
+# Seeds the 50-seed benchmark (bench/experts.py) counts as successes, one per grasp of each thin class:
+# the claw for an object lying across the robot's heading (turn about -80 deg), the lateral pinch for one
+# lying along it (turn 3-10 deg), where the claw is out of the arm's reach.
+PINCH_SEEDS = {
+    ("syringe", "claw"): 1,  # object turn -76 deg
+    ("syringe", "lateral"): 8,  # 3 deg
+    ("surgical_instrument", "claw"): 3,  # -84 deg
+    ("surgical_instrument", "lateral"): 7,  # 10 deg
+}
 
 
-@pytest.mark.parametrize("object_class", sorted(PINCH_SEEDS))
-def test_the_claw_pinch_lifts_a_thin_object_from_the_table(object_class):
+@pytest.mark.parametrize(("object_class", "grasp"), sorted(PINCH_SEEDS))
+def test_each_pinch_lifts_a_thin_object_from_the_table(object_class, grasp):
     env = GraspEnv(object_class, obs_type="state")
     try:
-        result = run_episode(env, GraspExpert(env), PINCH_SEEDS[object_class])
+        expert = GraspExpert(env)
+        result = run_episode(env, expert, PINCH_SEEDS[object_class, grasp])
     finally:
         env.close()
+    assert (expert.episode_style is expert.style) == (grasp == "claw")
     assert result.success, result
 
 
+def test_the_claw_alone_misses_an_object_lying_along_the_robot_heading():
+    """Why the lateral pinch exists: the syringe of the lateral seed, grasped by the claw without its
+    alternate, stays on the table (the claw's palm turn for it is out of the arm's reach)."""
+    env = GraspEnv("syringe", obs_type="state")
+    try:
+        claw_only = with_style("syringe", alternate=None)
+        result = run_episode(env, GraspExpert(env, style=claw_only), PINCH_SEEDS["syringe", "lateral"])
+    finally:
+        env.close()
+    assert not result.success and result.max_lift < 0.01
+
+
+@pytest.mark.parametrize("object_class", ["syringe", "surgical_instrument"])
+@pytest.mark.parametrize("object_yaw", np.linspace(-math.pi, math.pi, 25))
+def test_the_episode_grasp_is_the_claw_within_its_reach_else_the_lateral_pinch(object_class, object_yaw):
+    claw = GRASP_STYLES[object_class]
+    obj = mink.SE3.from_rotation_and_translation(mink.SO3.from_z_radians(object_yaw), np.zeros(3))
+    chosen = style_for(claw, obj)
+    low, high = claw.reach
+    assert (chosen is claw) == (low <= grasp_frame_yaw(claw, obj) <= high)
+    if chosen is not claw:
+        assert chosen is claw.alternate and chosen.alternate is None
+        # the lateral pinch heads the fingers along the object: its grasp frame is the object's turn
+        assert math.remainder(grasp_frame_yaw(chosen, obj) - object_yaw, math.pi) == pytest.approx(
+            0.0, abs=1e-9
+        )
+
+
+def test_a_class_without_an_alternate_keeps_its_style():
+    style = GRASP_STYLES["bottle"]
+    obj = mink.SE3.from_rotation_and_translation(mink.SO3.from_z_radians(1.0), np.zeros(3))
+    assert style_for(style, obj) is style
+
+
 def _object_in_palm(style, obj):
+    """Where the object's grasp center (``style.center``) is in the palm frame."""
     point, palm, _ = grasp_palm_pose(style, obj)
-    return palm.inverse().apply(obj.translation() - point)
+    return palm.inverse().apply(obj.translation() + obj.rotation().apply(np.asarray(style.center)) - point)
+
+
+def test_roll_lowers_the_thumb_side_and_turns_the_palm_about_the_object():
+    obj = mink.SE3.from_rotation_and_translation(mink.SO3.from_z_radians(0.3), np.array([0.35, -0.15, 0.02]))
+    level = with_style("syringe", roll=0.0)
+    rolled = with_style("syringe", roll=0.2)
+    np.testing.assert_allclose(_object_in_palm(level, obj), _object_in_palm(rolled, obj), atol=1e-9)
+    thumbward = [grasp_palm_pose(s, obj)[1].apply(np.array([0.0, 0.0, 1.0])) for s in (level, rolled)]
+    assert abs(thumbward[0][2]) < 1e-9 and thumbward[1][2] == pytest.approx(-math.sin(0.2))
+
+
+def test_the_grasp_is_placed_about_the_center_point_of_the_object():
+    """``center`` is an object-frame point: it turns with the object, whatever the grasp frame does."""
+    obj = mink.SE3.from_rotation_and_translation(mink.SO3.from_z_radians(0.5), np.array([0.3, -0.1, 0.02]))
+    plain = with_style("syringe", center=(0.0, 0.0, 0.0))
+    shifted = with_style("syringe", center=(-0.02, 0.0, 0.0))
+    moved = grasp_palm_pose(shifted, obj)[0] - grasp_palm_pose(plain, obj)[0]
+    np.testing.assert_allclose(moved, obj.rotation().apply(np.array([-0.02, 0.0, 0.0])), atol=1e-12)
 
 
 def test_tilt_turns_the_palm_about_the_object():

@@ -12,7 +12,9 @@ hand's servo presets (:class:`~roboassist_vla.control.HandController`):
 
 Poses are computed in the robot (pelvis) frame from the object's privileged pose (``info``). How to
 grasp is a :class:`GraspStyle` per object class: the palm orientation, the grasp point relative to
-the object, the pre-grasp offset, the closed hand shape. Each episode's randomisation (grasp point
+the object, the pre-grasp offset, the closed hand shape; a style may name an ``alternate`` for the object
+turns at which the arm cannot reach its palm pose (the thin objects' claw and lateral pinch), chosen
+once per episode from the object's yaw (:func:`style_for`). Each episode's randomisation (grasp point
 jitter of a few mm, arm speed, phase dwell times, closing time) comes from the seed of
 :meth:`GraspExpert.reset`. Lengths in metres, angles in radians, times in control steps.
 """
@@ -35,8 +37,9 @@ from roboassist_vla.control import (
     HandController,
     PalmTarget,
 )
-from roboassist_vla.control.hand_control import PINCH, POWER_GRASP
+from roboassist_vla.control.hand_control import FLAT_CLAW, LATERAL_PINCH, PINCH, POWER_GRASP
 from roboassist_vla.data.experts.base import ScriptedExpert
+from roboassist_vla.data.experts.grasp_frames import in_robot_frame
 from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
 
 if TYPE_CHECKING:
@@ -52,12 +55,14 @@ class GraspStyle:
     Attributes:
         palm: ``"side"``: fingers forward, palm facing the robot's left (+y), thumb up: a wrap around
             an upright object; ``"top"``: palm down, fingers forward, thumb to the left.
-        offset: grasp point (the palm site) relative to the object's origin, in the grasp frame
+        offset: grasp point (the palm site) relative to ``center``, in the grasp frame
             (robot-frame axes, turned by the object's yaw when ``follow_yaw``), m.
         pregrasp: pre-grasp point relative to the grasp point, grasp frame, m.
         closed: closed hand shape, fractions of each servo's range (thumb yaw, thumb flex, index,
             middle, ring, little).
         preshape: hand shape held from the start until closing (e.g. the thumb swung out), fractions.
+        center: the point of the object the grasp is placed about, object frame, m (its origin by default;
+            the centre of mass of an object heavier at one end, so that it does not tip in the grasp).
         follow_yaw: turn the grasp frame (and the palm) with the object's yaw, modulo ``yaw_period``.
         yaw_period: the object's symmetry period about z, rad (pi: a box or a bar).
         palm_yaw: extra turn of the palm about the vertical, rad.
@@ -65,7 +70,12 @@ class GraspStyle:
             ``yaw_period / 2`` of this (rad, robot frame; ``None``: ``palm_yaw``): where the arm reaches best.
         tilt: turn of the palm about its width axis (the axis across the four fingers), rad; positive
             points the fingers toward the palm side (a top grasp's fingers down). The palm turns about
-            the object, so the object keeps its place in the palm frame (``offset`` is given untilted).
+            ``center``, so it keeps its place in the palm frame (``offset`` is given untilted).
+        roll: turn of the palm about the fingers' axis, rad; positive lowers the thumb side. Like ``tilt``,
+            the palm turns about ``center``.
+        reach: the grasp frame yaws (rad, robot frame; ``(low, high)``) where the arm reaches this grasp;
+            ``None``: every yaw. Outside it the episode uses ``alternate``.
+        alternate: the grasp for the object turns whose grasp frame falls outside ``reach``.
         squeeze: while closing, the palm moves this far from the grasp point (grasp frame, m): pressing
             the object against the closing fingers.
         lift: how far to lift, m.
@@ -78,11 +88,15 @@ class GraspStyle:
     pregrasp: tuple[float, float, float]
     closed: tuple[float, float, float, float, float, float]
     preshape: tuple[float, float, float, float, float, float] = (0.0,) * 6
+    center: tuple[float, float, float] = (0.0, 0.0, 0.0)
     follow_yaw: bool = False
     yaw_period: float = math.pi
     palm_yaw: float = 0.0
     yaw_center: float | None = None
     tilt: float = 0.0
+    roll: float = 0.0
+    reach: tuple[float, float] | None = None
+    alternate: GraspStyle | None = None
     squeeze: tuple[float, float, float] = (0.0, 0.0, 0.0)
     lift: float = 0.12
     jitter: tuple[float, float, float] = (0.004, 0.004, 0.004)
@@ -95,6 +109,10 @@ _SIDE_PRE = (0.0, -0.09, 0.0)  # slide in from the robot's right, at grasp heigh
 _TOP_PRE = (0.0, 0.0, 0.08)  # descend from above
 _SQUEEZE = (0.0, 0.01, 0.0)
 _FLAT_JITTER = (0.004, 0.004, 0.001)  # a pinch from the table has ~1 mm of height to spare
+_LATERAL = LATERAL_PINCH.fractions
+_LATERAL_PRE = (0.9, 0.0, *LATERAL_PINCH.fractions[2:])  # wall and roof set, the thumb swung down beside
+_PRESS_DOWN = (0.0, 0.0, -0.006)  # the pinching fingertips pressed onto the table while they close
+_CLAW_REACH = (math.radians(-35.0), math.radians(50.0))
 
 # Measured on seeds 0-5 (bench/experts.py for the 50-seed numbers): a plain wrap lets the curling
 # fingers push the object back along the palm and out (1-2/6); pressing the palm 1 cm into the object
@@ -112,14 +130,37 @@ _FLAT_JITTER = (0.004, 0.004, 0.001)  # a pinch from the table has ~1 mm of heig
 # ``yaw_center``, and the other ~half of the object turns are out of reach (the main failure). Tilting
 # the fingers down (``tilt`` 0.6) widens that window by ~30 deg, but the index then sweeps above the
 # object (syringe 0/8 on seeds 0-7 against 5/8 level).
+#
+# Measured on the 50 benchmark seeds (object turn mod 180 deg, robot frame; bench/experts.py seeds): the
+# claw pinches the syringe at turns -90..-30 and 51..90 deg (grasp frame -40..+60 deg) and nothing between
+# (0/19). The lateral pinch (``LATERAL_PINCH``: the object ALONG the fingers under the palm, 2.9 cm
+# thumbward of the palm site, 3.1 cm below it; an index roof above it, a middle/ring wall on one side, the
+# thumb flexing across on the other) is reached with the fingers heading along the object, i.e. at the
+# turns the claw misses: syringe 25/25 at turns -38..+51 deg, 0/25 outside. ``_CLAW_REACH`` splits the
+# turns between the two in their overlap. Without ``_PRESS_DOWN`` the palm stopped ~7 mm high at turns of
+# 25-32 deg and the thumb swept over the syringe (17/19). The thumb at full yaw sweeps ~1 cm above the
+# table, over the 8 mm instrument (0/19); rolling the palm thumb side down (``roll`` 0.15) and pressing
+# down: 25/25 (either alone: 0/8, 0/12). Both objects are heavier at the handle end (centre of mass 15 /
+# 18 mm behind the origin, MuJoCo's body_ipos): placing the claw about it (``center``) with the press
+# stops the tipping out of the grasp that made most claw failures (instrument 5/12 -> 9/12 on claw seeds
+# 0-24, syringe 23/25 claw).
+# yaw_center: about the middle of the lateral pinch's reach.
+_SYRINGE_LATERAL = GraspStyle("top", (-0.04, -0.029, 0.031), _TOP_PRE, _LATERAL, preshape=_LATERAL_PRE,
+                              follow_yaw=True, yaw_center=0.2, squeeze=_PRESS_DOWN,
+                              jitter=_FLAT_JITTER)  # fmt: skip
+_INSTRUMENT_LATERAL = replace(_SYRINGE_LATERAL, offset=(-0.04, -0.029, 0.030), roll=0.15)
 GRASP_STYLES: dict[str, GraspStyle] = {
     "bottle": GraspStyle("side", (-0.01, -0.012, 0.02), _SIDE_PRE, _WRAP, squeeze=_SQUEEZE),
     "blue_capped_cup": GraspStyle("side", (-0.01, -0.014, 0.015), _SIDE_PRE, _WRAP, squeeze=_SQUEEZE),
-    "surgical_instrument": GraspStyle("top", (-0.042, -0.018, 0.0265), _TOP_PRE, _PINCH, preshape=_CLAW_PRE,
-                                      follow_yaw=True, palm_yaw=math.pi / 2, yaw_center=-0.26,
+    "surgical_instrument": GraspStyle("top", (-0.042, -0.018, 0.0265), _TOP_PRE, FLAT_CLAW.fractions,
+                                      preshape=_CLAW_PRE, center=(-0.018, 0.0, 0.0), follow_yaw=True,
+                                      palm_yaw=math.pi / 2, yaw_center=-0.26, reach=_CLAW_REACH,
+                                      alternate=_INSTRUMENT_LATERAL, squeeze=_PRESS_DOWN,
                                       jitter=_FLAT_JITTER),
     "syringe": GraspStyle("top", (-0.042, -0.018, 0.0225), _TOP_PRE, _PINCH, preshape=_CLAW_PRE,
-                          follow_yaw=True, palm_yaw=math.pi / 2, yaw_center=-0.26, jitter=_FLAT_JITTER),
+                          center=(-0.015, 0.0, 0.0), follow_yaw=True, palm_yaw=math.pi / 2, yaw_center=-0.26,
+                          reach=_CLAW_REACH, alternate=_SYRINGE_LATERAL, squeeze=_PRESS_DOWN,
+                          jitter=_FLAT_JITTER),
     "gauze": GraspStyle("top", (-0.015, -0.012, 0.035), _TOP_PRE, _PINCH, follow_yaw=True,
                         yaw_period=math.pi / 2),
     "surgical_drape": GraspStyle("top", (-0.015, -0.012, 0.045), _TOP_PRE, _PINCH, follow_yaw=True),
@@ -133,14 +174,9 @@ _SIDE = mink.SO3.identity()
 _TOP = mink.SO3.from_x_radians(-math.pi / 2.0)  # palm normal -> -z, thumb -> +y
 
 
-def grasp_palm_pose(
-    style: GraspStyle, obj: mink.SE3, jitter: np.ndarray | None = None
-) -> tuple[np.ndarray, mink.SO3, mink.SO3]:
-    """(grasp point, palm site orientation, grasp frame) of ``style`` for an object at ``obj``.
-
-    ``obj`` is the object's pose in the robot (pelvis) frame; the results are in that frame (point in
-    m). ``jitter`` (m, grasp frame) is added to the style's offset.
-    """
+def grasp_frame_yaw(style: GraspStyle, obj: mink.SE3) -> float:
+    """Yaw (rad, robot frame) of ``style``'s grasp frame for an object at ``obj`` (robot frame): the palm's
+    turn about the vertical, the fingers' heading of a top grasp."""
     frame_yaw = style.palm_yaw
     if style.follow_yaw:
         rot = obj.rotation().as_matrix()
@@ -148,11 +184,34 @@ def grasp_palm_pose(
         period = style.yaw_period
         frame_yaw += math.atan2(rot[1, 0], rot[0, 0]) - center
         frame_yaw = center + (frame_yaw + period / 2.0) % period - period / 2.0  # the turn nearest center
-    frame = mink.SO3.from_z_radians(frame_yaw)
+    return frame_yaw
+
+
+def style_for(style: GraspStyle, obj: mink.SE3) -> GraspStyle:
+    """The grasp of an object at ``obj`` (robot frame): ``style`` where its grasp frame is within its
+    ``reach``, else its ``alternate`` (chosen the same way, so alternates can chain)."""
+    if style.reach is None or style.alternate is None:
+        return style
+    low, high = style.reach
+    return style if low <= grasp_frame_yaw(style, obj) <= high else style_for(style.alternate, obj)
+
+
+def grasp_palm_pose(
+    style: GraspStyle, obj: mink.SE3, jitter: np.ndarray | None = None
+) -> tuple[np.ndarray, mink.SO3, mink.SO3]:
+    """(grasp point, palm site orientation, grasp frame) of ``style`` for an object at ``obj``.
+
+    ``obj`` is the object's pose in the robot (pelvis) frame; the results are in that frame (point in
+    m). ``jitter`` (m, grasp frame) is added to the style's offset. ``style`` is used as given (its
+    ``alternate`` is :func:`style_for`'s business).
+    """
+    frame = mink.SO3.from_z_radians(grasp_frame_yaw(style, obj))
     base = _SIDE if style.palm == "side" else _TOP
     tilt = base @ mink.SO3.from_z_radians(style.tilt) @ base.inverse()  # in the grasp frame
+    turn = mink.SO3.from_x_radians(-style.roll) @ tilt  # the thumb side (+y) down for a positive roll
     offset = np.asarray(style.offset, dtype=float) + (0.0 if jitter is None else np.asarray(jitter))
-    return obj.translation() + (frame @ tilt).apply(offset), frame @ tilt @ base, frame
+    point = obj.translation() + obj.rotation().apply(np.asarray(style.center, dtype=float))
+    return point + (frame @ turn).apply(offset), frame @ turn @ base, frame
 
 
 @dataclass
@@ -177,6 +236,10 @@ class GraspExpert(ScriptedExpert):
         env: the environment the expert drives (its model is used for IK; its state is privileged).
         style: overrides the class's :data:`GRASP_STYLES` entry.
         timing: speeds and durations.
+
+    Attributes:
+        episode_style: the grasp of this episode: ``style`` or, for an object turn out of its ``reach``,
+            its ``alternate`` (:func:`style_for`, chosen from the object's pose at the first step).
     """
 
     phases = ("reach", "pregrasp", "approach", "close", "lift", "hold")
@@ -185,6 +248,7 @@ class GraspExpert(ScriptedExpert):
         self.env = env
         self.side = env.layout.primary_side
         self.style = style or GRASP_STYLES[env.target]
+        self.episode_style = self.style
         self.timing = timing or GraspTiming()
         robot = env.scene.robot
         self.ik = ArmIK(env.model, robot, ArmIKConfig(max_iterations=40, position_tolerance=0.02),
@@ -204,39 +268,43 @@ class GraspExpert(ScriptedExpert):
             CartesianArmConfig(max_speed=t.speed * scale, max_angular_speed=t.angular_speed * scale,
                                dt=self.env.control_dt),
         )  # fmt: skip
-        self._jitter = rng.uniform(-1.0, 1.0, size=3) * np.asarray(self.style.jitter)
+        self._jitter_draw = rng.uniform(-1.0, 1.0, size=3)  # scaled by the episode style's ``jitter``
         self._dwell = int(rng.integers(t.dwell[0], t.dwell[1] + 1))
         self._close_steps = int(rng.integers(t.close_steps[0], t.close_steps[1] + 1))
         self._settle_steps = int(rng.integers(t.settle_steps[0], t.settle_steps[1] + 1))
         self._closure = 0.0
         self._goal_set = False
+        self.episode_style = self.style
+        self._style_chosen = False
         self._last_arm: np.ndarray | None = None
 
     # ------------------------------------------------------------------------------------ geometry
+    def object_pose(self, info: dict[str, Any]) -> mink.SE3:
+        """The target's pose in the robot frame (privileged ``info``)."""
+        return in_robot_frame(self.env.data, info["object_poses"][self.env.target])
+
     def grasp_pose(self, info: dict[str, Any]) -> tuple[np.ndarray, mink.SO3, mink.SO3]:
-        """(grasp point, palm orientation, grasp frame) in the robot frame, from the object's pose."""
-        d = self.env.data  # the pelvis is a mocap body: its pose lives in data, not in qpos
-        base = mink.SE3.from_rotation_and_translation(mink.SO3(d.body("pelvis").xquat), d.body("pelvis").xpos)
-        pose = np.asarray(info["object_poses"][self.env.target], dtype=float)
-        obj = base.inverse() @ mink.SE3.from_rotation_and_translation(mink.SO3(pose[3:7]), pose[:3])
-        return grasp_palm_pose(self.style, obj, self._jitter)
+        """(grasp point, palm orientation, grasp frame) of the episode's grasp in the robot frame, from
+        the object's pose."""
+        style = self.episode_style
+        return grasp_palm_pose(style, self.object_pose(info), self._jitter_draw * np.asarray(style.jitter))
 
     def _target(self, point: np.ndarray, rotation: mink.SO3) -> PalmTarget:
         return PalmTarget(self.side, tuple(point.tolist()), tuple(rotation.wxyz.tolist()))
 
     def _set_goal(self, info: dict[str, Any]) -> None:
-        qpos = self.env.data.qpos
+        qpos, style = self.env.data.qpos, self.episode_style
         if self.phase == "close":
-            if any(self.style.squeeze):
+            if any(style.squeeze):
                 frame = self.grasp_pose(info)[2]
                 self._shift_goal(
                     self.ik.base_pose(qpos)
                     .rotation()
-                    .apply(frame.apply(np.asarray(self.style.squeeze, dtype=float)))
+                    .apply(frame.apply(np.asarray(style.squeeze, dtype=float)))
                 )
         elif self.phase in ("reach", "pregrasp", "approach"):
             point, palm, frame = self.grasp_pose(info)
-            pre = point + frame.apply(np.asarray(self.style.pregrasp))
+            pre = point + frame.apply(np.asarray(style.pregrasp))
             if self.phase == "reach":
                 goal = pre + np.array([0.0, 0.0, self.timing.reach_height])
             elif self.phase == "pregrasp":
@@ -245,7 +313,7 @@ class GraspExpert(ScriptedExpert):
                 goal = point
             self.arm.set_goal(qpos, self._target(goal, palm))
         elif self.phase == "lift":  # straight up from the held goal (keeps any squeeze)
-            self._shift_goal(np.array([0.0, 0.0, self.style.lift]))
+            self._shift_goal(np.array([0.0, 0.0, style.lift]))
         self._goal_set = True
 
     def _shift_goal(self, world_offset: np.ndarray) -> None:
@@ -257,6 +325,9 @@ class GraspExpert(ScriptedExpert):
 
     # ------------------------------------------------------------------------------------ control
     def act(self, obs: dict[str, Any], info: dict[str, Any]) -> np.ndarray:
+        if not self._style_chosen:  # the object's turn decides the grasp, once per episode
+            self.episode_style = style_for(self.style, self.object_pose(info))
+            self._style_chosen = True
         if not self._goal_set and self.phase not in ("hold", "done"):
             self._set_goal(info)
         self.steps_in_phase += 1
@@ -271,8 +342,8 @@ class GraspExpert(ScriptedExpert):
         else:
             arm = np.asarray(obs["agent_pos"][:7], dtype=float).copy()  # hold where the arm is
             self._last_arm = arm
-        pre = np.asarray(self.style.preshape)
-        fractions = pre + (np.asarray(self.style.closed) - pre) * self._closure
+        pre = np.asarray(self.episode_style.preshape)
+        fractions = pre + (np.asarray(self.episode_style.closed) - pre) * self._closure
         hand = np.array(list(self.hands.fraction_targets(self.side, fractions).values()))
         self._maybe_advance()
         return np.concatenate([arm, hand]).astype(np.float32)
