@@ -144,3 +144,35 @@ def test_stature_stretches_the_body_with_feet_on_the_floor(surgeon, room):
     assert palm1 > palm0  # longer arms from a higher shoulder
     leg = model.geom("surgeon_leg0").id
     assert model.geom_rbound[leg] == pytest.approx(model.geom_size[leg, 0] + model.geom_size[leg, 1])
+
+
+def test_the_forearm_ends_at_the_wrist_and_a_gauze_settles_flat_in_the_hand(surgeon, room):
+    # The forearm capsule once ran to the wrist: its rounded end reached 45 mm into the 100 mm palm and
+    # stood 33 mm above it; a 10 x 10 cm gauze laid on the palm settled on it and the fingertips, tilted
+    # 21 deg, its underside 27 mm above the palm. Now the capsule (cap included) stops at the wrist, and
+    # the gauze settles flat, just above the palm (resting on the fingertips' lip and the wrist).
+    model, info = room
+    data = mujoco.MjData(model)
+    receiving = handover_script(surgeon.cfg.handover_turn).pose_at(10.0)
+    surgeon.apply(data, receiving)
+    mujoco.mj_forward(model, data)
+    wrist, hand = data.body("surgeon_right_hand").xpos, data.body("surgeon_right_hand").xmat.reshape(3, 3)
+    forearm = model.geom("surgeon_right_forearm_geom").id
+    axis = data.geom_xmat[forearm].reshape(3, 3)[:, 2]
+    reach = model.geom_size[forearm, 1] + model.geom_size[forearm, 0]  # half length + the cap
+    tips = [data.geom_xpos[forearm] + s * axis * reach for s in (-1.0, 1.0)]
+    # Hand frame: -z runs from the wrist along the palm; nothing of the forearm lies past the wrist.
+    assert min(float(hand[:, 2] @ (tip - wrist)) for tip in tips) > -1e-6
+
+    gauze = info.objects["gauze"]
+    palm, normal = surgeon.palm_pose(receiving)
+    adr = model.jnt_qposadr[model.joint(gauze.joint).id]
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, np.column_stack([hand[:, 2], hand[:, 1], hand[:, 0]]).reshape(-1))  # z: normal
+    data.qpos[adr : adr + 7] = [*(palm + normal * (gauze.cls.rest_height + 0.003)), *quat]
+    for _ in range(round(0.5 / model.opt.timestep)):
+        mujoco.mj_step(model, data)
+    body = model.body(gauze.body).id
+    assert float(data.xmat[body].reshape(3, 3)[:, 2] @ normal) > math.cos(math.radians(3.0))  # flat
+    underside = float(normal @ (data.xpos[body] - palm)) - gauze.cls.rest_height
+    assert abs(underside) < 0.01, underside

@@ -112,9 +112,13 @@ _FLAT_JITTER = (0.004, 0.004, 0.001)  # a pinch from the table has ~1 mm of heig
 # ``yaw_center``, and the other ~half of the object turns are out of reach (the main failure). Tilting
 # the fingers down (``tilt`` 0.6) widens that window by ~30 deg, but the index then sweeps above the
 # object (syringe 0/8 on seeds 0-7 against 5/8 level).
+# Cup (bench/experts.py, 50 seeds): wrapped 1.5 cm above its origin (5.5 cm above the table) 42-43/50: 3
+# cups at the spawn region's far right corner are out of the arm's reach that low (the pre-grasp stalls
+# 5-7 cm high), 3 slide back out of the closing wrap, 1 is pressed into a distractor bottle; 1 cm higher
+# 48/50 (left: one out of reach, the distractor), 1.5 cm higher the same; 2.5 cm higher the grip slips.
 GRASP_STYLES: dict[str, GraspStyle] = {
     "bottle": GraspStyle("side", (-0.01, -0.012, 0.02), _SIDE_PRE, _WRAP, squeeze=_SQUEEZE),
-    "blue_capped_cup": GraspStyle("side", (-0.01, -0.014, 0.015), _SIDE_PRE, _WRAP, squeeze=_SQUEEZE),
+    "blue_capped_cup": GraspStyle("side", (-0.01, -0.014, 0.025), _SIDE_PRE, _WRAP, squeeze=_SQUEEZE),
     "surgical_instrument": GraspStyle("top", (-0.042, -0.018, 0.0265), _TOP_PRE, _PINCH, preshape=_CLAW_PRE,
                                       follow_yaw=True, palm_yaw=math.pi / 2, yaw_center=-0.26,
                                       jitter=_FLAT_JITTER),

@@ -20,10 +20,9 @@ the episode's budget (measured: the present phase of those starts mostly timed o
 
 A grasped class of :data:`LYING_CLASSES` (the bottle and the cup) is turned during the approach so
 that it lies across the surgeon's palm (its axis along the hand's width, the robot's palm facing down
-over it), as a nurse hands a bottle: upright, its base (66-70 mm) is wider than the flat of the
-surgeon's palm between the forearm's end and the curled fingertips (~45 mm), so it bridges the two and
-tips over once let go; lying, it drops into the cradle the palm, the fingertips and the forearm's end
-form, and stays there.
+over it), as a nurse hands a bottle; lying, it rolls against the curled fingertips on the palm and
+stays there. (Measured before the surgeon's forearm was shortened to end at the wrist: upright, the
+66-70 mm base bridged the ~45 mm flat between the forearm's end and the fingertips and tipped over.)
 
 Targets come from privileged state: the zone (``env.zone``), the surgeon's live palm site and the
 object's pose. Lengths in metres.
@@ -41,7 +40,7 @@ from roboassist_vla.data.experts.held_object import HeldObjectExpert
 
 # Grasped classes handed lying across the surgeon's palm (see the module doc). Handed upright by this
 # expert otherwise unchanged, the cup was delivered in 42/50 seeded episodes (41/50 still held after the
-# retract), the bottle in 2/4.
+# retract), the bottle in 2/4 (with the forearm that reached over the palm; not re-measured since).
 LYING_CLASSES: tuple[str, ...] = ("bottle", "blue_capped_cup")
 
 
@@ -66,9 +65,9 @@ class HandoverExpert(HeldObjectExpert):
     # that much to the other side of the surgeon's palm centre, m.
     PALM_THROW = 0.035
     BACK_OUT = 0.1  # m back along the corridor while retracting
-    # A lying cylinder of the bottle's or cup's radius (33-39 mm) touches the surgeon's palm, fingertips
-    # and forearm end at once with its axis this far from the palm centre toward the fingertips (the
-    # robot), m (the intersection of the two circles the forearm's end and the fingertips' lip grow to).
+    # A lying cylinder of the bottle's or cup's radius (33-39 mm) rests on the surgeon's palm against the
+    # fingertips' lip with its axis 10-13 mm from the palm centre toward the fingertips (the robot), m (on
+    # the palm it may lie from there to 28-31 mm toward the wrist, where it meets the forearm's end).
     CRADLE_SHIFT = 0.013
     LYING_PRESENT_HEIGHT = 0.008  # m between a lying object and the palm where the grasp opens
     STALL_STEPS = 5  # control steps over which a palm that moved less than STALL_MOVE (m) has stalled

@@ -221,6 +221,17 @@ def _palm_center_local(dims: SurgeonDims) -> np.ndarray:
     return np.array([dims.hand_half[0], 0.0, -dims.hand_half[2]])
 
 
+def forearm_capsule_end(dims: SurgeonDims) -> float:
+    """Where the forearm capsule's axis ends, m from the elbow: one radius short of the wrist, so that its
+    rounded end closes at the wrist, as a forearm narrows into the wrist, instead of bulging over the palm.
+
+    (Run to the wrist, the capsule's end reached 45 mm into the 100 mm palm and stood 33 mm above it:
+    gauze, syringe and instrument tipped into the hand bridged it and the fingertips and slid off, 21-40
+    of 50 handovers still in the hand after the retract; 36-50 of 50 with this end. Stature scaling
+    (:meth:`Surgeon.set_placement`) scales the radius short too: within 2 mm for +-6 cm.)"""
+    return dims.forearm - dims.arm_radius
+
+
 @dataclass(frozen=True)
 class SurgeonInfo:
     """Names of the surgeon's parts in a compiled model."""
@@ -278,8 +289,8 @@ def add_surgeon(spec: mujoco.MjSpec, pose: dict[str, SegmentPose], dims: Surgeon
             body.add_site(name=site, pos=_palm_center_local(dims).tolist(), size=[0.01, 0, 0])
             sites[side] = site
         else:
-            length = dims.upper_arm if segment.endswith("upper_arm") else dims.forearm
-            capsule(f"surgeon_{segment}_geom", (0, 0, 0), (0, 0, -length), dims.arm_radius, SCRUBS_RGBA)
+            end = dims.upper_arm if segment.endswith("upper_arm") else forearm_capsule_end(dims)
+            capsule(f"surgeon_{segment}_geom", (0, 0, 0), (0, 0, -end), dims.arm_radius, SCRUBS_RGBA)
         geoms += names
     return SurgeonInfo(
         bodies=tuple(f"surgeon_{s}" for s in _SEGMENTS), geoms=tuple(geoms), hand_geoms=hand_geoms,
