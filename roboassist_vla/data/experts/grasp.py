@@ -149,9 +149,13 @@ _SYRINGE_LATERAL = GraspStyle("top", (-0.04, -0.029, 0.031), _TOP_PRE, _LATERAL,
                               follow_yaw=True, yaw_center=0.2, squeeze=_PRESS_DOWN,
                               jitter=_FLAT_JITTER)  # fmt: skip
 _INSTRUMENT_LATERAL = replace(_SYRINGE_LATERAL, offset=(-0.04, -0.029, 0.030), roll=0.15)
+# Cup (bench/experts.py, 50 seeds): wrapped 1.5 cm above its origin (5.5 cm above the table) 42-43/50: 3
+# cups at the spawn region's far right corner are out of the arm's reach that low (the pre-grasp stalls
+# 5-7 cm high), 3 slide back out of the closing wrap, 1 is pressed into a distractor bottle; 1 cm higher
+# 48/50 (left: one out of reach, the distractor), 1.5 cm higher the same; 2.5 cm higher the grip slips.
 GRASP_STYLES: dict[str, GraspStyle] = {
     "bottle": GraspStyle("side", (-0.01, -0.012, 0.02), _SIDE_PRE, _WRAP, squeeze=_SQUEEZE),
-    "blue_capped_cup": GraspStyle("side", (-0.01, -0.014, 0.015), _SIDE_PRE, _WRAP, squeeze=_SQUEEZE),
+    "blue_capped_cup": GraspStyle("side", (-0.01, -0.014, 0.025), _SIDE_PRE, _WRAP, squeeze=_SQUEEZE),
     "surgical_instrument": GraspStyle("top", (-0.042, -0.018, 0.0265), _TOP_PRE, FLAT_CLAW.fractions,
                                       preshape=_CLAW_PRE, center=(-0.018, 0.0, 0.0), follow_yaw=True,
                                       palm_yaw=math.pi / 2, yaw_center=-0.26, reach=_CLAW_REACH,
