@@ -37,6 +37,7 @@ from roboassist_vla.data.source_demos import (
     SourceDatasetError,
     UnusableSourceError,
     arm_qpos_addresses,
+    grasp_variant,
     load_source_episodes,
     reference_frame,
     segment_demo,
@@ -121,6 +122,11 @@ def carried_poses(demo: SegmentedDemo, carry: mink.SE3) -> list[mink.SE3]:
     return poses
 
 
+def demos_of_variant(demos: list[SegmentedDemo], variant: int) -> list[SegmentedDemo]:
+    """The demos of grasp ``variant``, in order; all of them when none is of it."""
+    return [demo for demo in demos if demo.variant == variant] or list(demos)
+
+
 @dataclass(frozen=True)
 class GeneratedEpisode:
     """One generated demonstration: LeRobot frames, whether the env's predicate held, and bookkeeping."""
@@ -181,8 +187,11 @@ class DemoAugmenter:
             raise SourceDatasetError(Path(source_root), "no episode replays to its contact event")
 
     def demo_for(self, index: int) -> SegmentedDemo:
-        """The source demo of generated episode ``index`` (round-robin over the sources)."""
-        return self.demos[index % len(self.demos)]
+        """The source demo of generated episode ``index`` for the scene ``env`` is in now: round-robin
+        over the sources of the scene's grasp variant (:func:`grasp_variant`; when no source has it,
+        over all of them, and the replay then mostly fails and is filtered out as a failure)."""
+        matching = demos_of_variant(self.demos, grasp_variant(self.env, self.skill))
+        return matching[index % len(matching)]
 
     def plan(self, demo: SegmentedDemo) -> tuple[list[mink.SE3], np.ndarray, int]:
         """Palm poses (robot frame) and hand targets of every step for the scene ``env`` is in now

@@ -144,6 +144,12 @@ def validate(cfg: RecordConfig, prefix: str = "") -> None:
         raise bad("max_steps", cfg.max_steps, "a positive number of control steps, or null")
     if cfg.source == "augmented":
         validate_augment(cfg.augment, f"{prefix}augment.")
+        from roboassist_vla.data.experts.grasp_experts import GRASP_EXPERT_CLASSES
+
+        other = GRASP_EXPERT_CLASSES.get(cfg.object or "") if cfg.skill == "grasp" else None
+        if other is not None:  # augmentation re-targets one palm's motion relative to the object only
+            raise bad("object", cfg.object, f"a class GraspExpert grasps ({other.__name__}'s demos can't be "
+                      "re-targeted: their motion depends on the table edge or both hands)")  # fmt: skip
 
 
 def repo_id(skill: str, object_class: str | None) -> str:

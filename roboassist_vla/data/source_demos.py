@@ -80,6 +80,7 @@ class SegmentedDemo:
         relative_start: first step of the object-relative segment (0: no free-space approach).
         event: the contact event's step.
         world_start: first step of the world-relative segment (grasp: the lift), or None.
+        variant: which of the class's grasps the source used (:func:`grasp_variant`).
     """
 
     source: SourceEpisode
@@ -89,6 +90,7 @@ class SegmentedDemo:
     relative_start: int
     event: int
     world_start: int | None = None
+    variant: int = 0
 
     def palm_in_frame(self, step: int) -> mink.SE3:
         """The commanded palm pose of ``step`` in the reference frame."""
@@ -160,8 +162,6 @@ def _yaw_frame(position: np.ndarray, yaw: float) -> mink.SE3:
 def reference_frame(env: RoboAssistEnv, skill: str) -> mink.SE3:
     """The skill's reference frame in the robot frame, from the env's privileged state now
     (see the module docstring). Every frame is gravity-aligned (a yaw about z)."""
-    import mink
-
     from roboassist_vla.data.experts.grasp import GRASP_STYLES, grasp_frame_yaw, style_for
     from roboassist_vla.data.experts.grasp_frames import pelvis_pose
     from roboassist_vla.sim.scene.tables import HANDOVER_TABLE
@@ -169,8 +169,7 @@ def reference_frame(env: RoboAssistEnv, skill: str) -> mink.SE3:
     m, d = env.model, env.data
     robot = pelvis_pose(d)
     if skill == "grasp":
-        body, _ = env.object_ids(env.target)
-        obj = robot.inverse() @ mink.SE3.from_rotation_and_translation(mink.SO3(d.xquat[body]), d.xpos[body])
+        obj = _target_in_robot_frame(env)
         style = style_for(GRASP_STYLES[env.target], obj)  # the grasp the expert uses for this object turn
         yaw = 0.0  # a class grasped the same way at every yaw (a bottle): the robot's heading
         if style.follow_yaw:  # the symmetric turn the grasp frame takes (nearest where the arm reaches)
@@ -185,6 +184,30 @@ def reference_frame(env: RoboAssistEnv, skill: str) -> mink.SE3:
     else:
         raise ValueError(f"skill={skill!r}: no reference frame")
     return robot.inverse() @ world
+
+
+def _target_in_robot_frame(env: RoboAssistEnv) -> mink.SE3:
+    """The grasp target's pose in the robot frame now (privileged state)."""
+    from roboassist_vla.data.experts.grasp_frames import in_robot_frame
+
+    body, _ = env.object_ids(env.target)
+    return in_robot_frame(env.data, np.r_[env.data.xpos[body], env.data.xquat[body]])
+
+
+def grasp_variant(env: RoboAssistEnv, skill: str) -> int:
+    """Which of the target class's grasps the grasp expert uses in the scene now: 0 for its
+    ``GRASP_STYLES`` entry, 1 for that entry's ``alternate`` (syringe and instrument: the lateral pinch
+    at the object turns the claw can't reach), and so on; 0 for place and handover. A demo re-targets
+    only to a scene of its own variant: the other grasp's palm turns are out of the arm's reach."""
+    from roboassist_vla.data.experts.grasp import GRASP_STYLES, style_for
+
+    if skill != "grasp":
+        return 0
+    style = GRASP_STYLES[env.target]
+    chosen, variant = style_for(style, _target_in_robot_frame(env)), 0
+    while style is not chosen and style.alternate is not None:
+        style, variant = style.alternate, variant + 1
+    return variant
 
 
 def contact_event(env: RoboAssistEnv, skill: str) -> bool:
@@ -231,7 +254,7 @@ def segment_demo(
     if len(env.layout.sides) != 1:
         raise ValueError("augmentation drives one arm: the per-skill tasks' layout")
     env.reset(seed=source.seed)
-    frame = reference_frame(env, skill)
+    frame, variant = reference_frame(env, skill), grasp_variant(env, skill)
     palm, event = [], None
     for step, action in enumerate(source.actions):
         palm.append(commanded_palm(env, ik, action[:7]))
@@ -245,7 +268,7 @@ def segment_demo(
     start = far[-1] + 1 if far else 0
     hand = source.actions[:, 7:13].copy()
     world = lift_start(hand, event) if skill == "grasp" else None
-    return SegmentedDemo(source, frame, tuple(palm), hand, start, event, world)
+    return SegmentedDemo(source, frame, tuple(palm), hand, start, event, world, variant)
 
 
 def lift_start(hand: np.ndarray, event: int) -> int | None:

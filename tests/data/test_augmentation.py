@@ -10,13 +10,20 @@ import numpy as np
 import pytest
 from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
-from roboassist_vla.data.augmentation import AugmentConfig, DemoAugmenter, carried_poses, transit
+from roboassist_vla.data.augmentation import (
+    AugmentConfig,
+    DemoAugmenter,
+    carried_poses,
+    demos_of_variant,
+    transit,
+)
 from roboassist_vla.data.collection import RecordConfig, dataset_root, record
 from roboassist_vla.data.episode_log import read_episode_infos
 from roboassist_vla.data.source_demos import (
     SegmentedDemo,
     SourceDatasetError,
     SourceEpisode,
+    grasp_variant,
     lift_start,
     reference_frame,
 )
@@ -206,3 +213,28 @@ def test_lift_start_is_after_the_hand_stops_changing():
     assert lift_start(hand, event=2) == 5
     assert lift_start(hand, event=6) is None  # nothing left after the closing
     assert lift_start(np.zeros((8, 6)), event=2) == 3  # a hand that never changes: right after contact
+
+
+def test_a_scene_takes_only_the_sources_of_its_own_grasp_variant():
+    """The syringe is pinched two ways, chosen from its turn (the claw, or the lateral pinch where the
+    claw's palm turn is out of reach): a source of one grasp re-targeted to the other's scene would put
+    the palm out of reach. Seeds 1 and 8 are a claw and a lateral scene (tests/data/test_grasp_expert.py)."""
+    env = GraspEnv("syringe", obs_type="state")
+    try:
+        variants = []
+        for seed in (1, 8):
+            env.reset(seed=seed)
+            variants.append(grasp_variant(env, "grasp"))
+        assert variants == [0, 1]
+        env.reset(seed=0)
+        assert grasp_variant(env, "place") == 0
+    finally:
+        env.close()
+    demos = [
+        SegmentedDemo(SourceEpisode(i, i, "syringe", np.zeros((2, 13))), mink.SE3.identity(), (),
+                      np.zeros((2, 6)), relative_start=0, event=0, variant=v)
+        for i, v in enumerate([0, 1, 0])
+    ]  # fmt: skip
+    assert [d.source.index for d in demos_of_variant(demos, 0)] == [0, 2]
+    assert [d.source.index for d in demos_of_variant(demos, 1)] == [1]
+    assert [d.source.index for d in demos_of_variant(demos, 2)] == [0, 1, 2]  # none of it: all
