@@ -3,7 +3,7 @@
 # Seeds are disjoint per dataset entry, so no two demonstrations of a dataset share a seed.
 #   roboassist build-corpus --recipe=datasets/full.yaml --root=outputs/datasets/full
 # (resumable: the same command with --resume=true continues an interrupted build)
-description: training corpus - 200 scripted attempts per grasp class, 300 place, 300 handover
+description: training corpus - 200 scripted attempts per grasp class, 300 place, 300 handover (60 per held class)
 defaults:
   source: scripted
   fps: 30
@@ -13,7 +13,13 @@ defaults:
   keep_failures: false
 datasets:
   - {skill: grasp, objects: all, episodes: 200, seed: 0}
-  - {skill: place, object: gauze, episodes: 150, seed: 0}
-  - {skill: place, object: syringe, episodes: 150, seed: 10000}
-  - {skill: handover, object: gauze, episodes: 150, seed: 0}
-  - {skill: handover, object: syringe, episodes: 150, seed: 10000}
+  - {skill: place, object: bottle, episodes: 60, seed: 0}
+  - {skill: place, object: blue_capped_cup, episodes: 60, seed: 10000}
+  - {skill: place, object: gauze, episodes: 60, seed: 20000}
+  - {skill: place, object: syringe, episodes: 60, seed: 30000}
+  - {skill: place, object: surgical_instrument, episodes: 60, seed: 40000}
+  - {skill: handover, object: bottle, episodes: 60, seed: 0}
+  - {skill: handover, object: blue_capped_cup, episodes: 60, seed: 10000}
+  - {skill: handover, object: gauze, episodes: 60, seed: 20000}
+  - {skill: handover, object: syringe, episodes: 60, seed: 30000}
+  - {skill: handover, object: surgical_instrument, episodes: 60, seed: 40000}

@@ -5,6 +5,7 @@ from pathlib import Path
 import pytest
 
 from roboassist_vla.data.recipes import RecipeError, load_recipe
+from roboassist_vla.envs.in_hand import IN_HAND_CLASSES
 from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
 
 DATASETS = Path(__file__).resolve().parents[2] / "datasets"
@@ -24,10 +25,12 @@ def test_full_recipe_covers_every_grasp_class_place_and_handover():
     assert grasp == list(OBJECT_CLASS_NAMES)
     assert {c.skill for c in recipe.datasets} == {"grasp", "place", "handover"}
     assert not any(c.keep_failures for c in recipe.datasets)
-    # Entries sharing a dataset never share a seed.
+    # Place and handover with every class a hand can hold; entries sharing a dataset never share a seed.
     for skill in ("place", "handover"):
-        seeds = [set(range(c.seed, c.seed + c.episodes)) for c in recipe.datasets if c.skill == skill]
-        assert len(seeds) == 2 and not seeds[0] & seeds[1]
+        entries = [c for c in recipe.datasets if c.skill == skill]
+        assert {c.object for c in entries} == set(IN_HAND_CLASSES)
+        seeds = [s for c in entries for s in range(c.seed, c.seed + c.episodes)]
+        assert len(seeds) == len(set(seeds))
 
 
 @pytest.mark.parametrize(
