@@ -7,7 +7,7 @@ Every task starts the robot at a fixed-base station (pelvis held, see
 - ``GraspEnv`` (``grasp_<class>``): the robot stands at the sterile table; the target object lies
   within the right hand's reach (seeded ±4 cm and yaw), the other classes as distractors elsewhere on
   the table. Success: the object is >= 5 cm above its resting height and touches the hand only. A
-  two-hand class (``ObjectClass.hands == 2``, the aluminium box) drives both arms (``arms="both"``),
+  two-hand class (``ObjectClass.hands == 2``: the aluminium box, the surgical drape) drives both arms,
   lies centred between the hands, squared with the table, and may touch both hands.
 - ``PlaceEnv`` (``place``): the robot stands at the handover table holding the object, in the closed
   grasp the grasp skill ends in or, for the flat classes, on the open palm (established by physics,
@@ -74,10 +74,12 @@ GRASP_SPAWN = (0.31, -0.12)
 # jitter, ``_station``) and the box lies 0.34-0.36 m ahead, ±3 cm aside.
 BIMANUAL_GRASP_SPAWN = (0.35, 0.0)
 _BIMANUAL_JITTER = (0.01, 0.03)
-# Distractors keep this far (m, disc) from a two-hand target's centre: the palms work up to ~0.26 m
-# out along the handles' axis (pre-grasp, thumbs); with only the box's 0.19 m footprint disc kept
-# clear, a bottle beside a handle stopped the descending hand (seed 7 of the first design).
-BIMANUAL_CLEAR_RADIUS = 0.28
+# Distractors keep this far (m, disc) from a two-hand target's centre, by class. The box: the palms
+# work up to ~0.26 m out along the handles' axis (pre-grasp, thumbs); with only the box's 0.19 m
+# footprint disc kept clear, a bottle beside a handle stopped the descending hand (seed 7 of the first
+# design). The drape: the palms' backs stand 0.19 m out at the pre-grasp (palms facing the 0.125 m end
+# faces, 3 cm out); 0.28 m leaves no room for the box as a distractor on the table.
+BIMANUAL_CLEAR_RADIUS: dict[str, float] = {"aluminum_box": 0.28, "surgical_drape": 0.22}
 
 
 def grasp_arms(object_class: str) -> ArmSelection:
@@ -148,7 +150,7 @@ class GraspEnv(RoboAssistEnv):
             fwd, left = _BIMANUAL_JITTER
             half = (c * fwd + s * left, s * fwd + c * left)
             region = SpawnRegion(STERILE_TABLE, tuple(centre), half, squared_yaw=squared,
-                                 clear_radius=BIMANUAL_CLEAR_RADIUS)  # fmt: skip
+                                 clear_radius=BIMANUAL_CLEAR_RADIUS[self.target])  # fmt: skip
         else:
             x, y = GRASP_SPAWN
             side = self.layout.primary_side

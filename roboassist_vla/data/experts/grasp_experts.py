@@ -20,8 +20,8 @@ if TYPE_CHECKING:
 GRASP_EXPERT_CLASSES: dict[str, type[ScriptedExpert]] = {
     # Flat boxes: dragged to the table edge until they overhang, then pinched (edge_grasp.py).
     "gauze": EdgeGraspExpert,
-    "surgical_drape": EdgeGraspExpert,
-    # Carried with two hands, one under each end handle (bimanual_grasp.py).
+    # Carried with two hands (bimanual_grasp.py): one under each end handle, a palm on each end face.
+    "surgical_drape": BimanualGraspExpert,
     "aluminum_box": BimanualGraspExpert,
 }
 """Object class name -> the expert class that grasps it (classes not listed: :class:`GraspExpert`)."""

@@ -217,7 +217,14 @@ def _gauze() -> ObjectClass:
 
 
 def _surgical_drape() -> ObjectClass:
-    # A folded disposable drape: 25 x 18 cm, 35 mm thick, sterile blue or green.
+    # A folded disposable drape: 25 x 18 cm, 35 mm thick, sterile blue or green. No single hand lifts it
+    # off the table (EdgeGraspExpert's drag to the edge: 0/50; its far side is beyond the finger hook's
+    # reach, the drag needs 38 N down against the palm's ~15 N, and it is thicker than the 3.2 cm pinch
+    # gap): it is taken with two hands, a palm squeezing each 18 cm end face (BimanualGraspExpert). Folded
+    # drapes are laid out squared in stacks on the sterile table (``squared_yaw``: within 0.1 rad, as the
+    # box), and the squeeze needs the end faces to the robot's left and right: held >= 12 cm through the
+    # full lift and a 3 s hold, within 0.1 rad 50/50 seeds; 0.2 rad 11/12; 0.35 rad 6/12 (seeds 0-11; of
+    # the drapes turned more than 0.15 rad, 2 of 9 were held).
     return ObjectClass(
         name="surgical_drape",
         parts=(Part(_G.mjGEOM_BOX, (0.125, 0.09, 0.0175)),),
@@ -226,6 +233,8 @@ def _surgical_drape() -> ObjectClass:
         rest_height=0.0175,
         footprint_radius=0.155,
         palette=((0.25, 0.45, 0.75, 1.0), (0.2, 0.55, 0.6, 1.0), (0.3, 0.6, 0.4, 1.0)),
+        hands=2,
+        squared_yaw=0.1,
     )
 
 
