@@ -115,6 +115,7 @@ class RecordConfig:
 def validate(cfg: RecordConfig, prefix: str = "") -> None:
     """Raise :class:`ConfigError` naming the first bad field (``prefix`` + field name)."""
     from roboassist_vla.envs.base import CAMERA_KEYS
+    from roboassist_vla.envs.registration import task_arms
     from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
 
     def bad(name: str, value: object, expected: str) -> ConfigError:
@@ -142,6 +143,8 @@ def validate(cfg: RecordConfig, prefix: str = "") -> None:
             raise bad(name, getattr(cfg, name), "at least 32 pixels (the AV1 video encoder's minimum)")
     if cfg.max_steps is not None and cfg.max_steps < 1:
         raise bad("max_steps", cfg.max_steps, "a positive number of control steps, or null")
+    if cfg.source == "teleop" and cfg.skill == "grasp" and task_arms(f"grasp_{cfg.object}") == "both":
+        raise bad("object", cfg.object, "a one-hand class: the teleoperators drive one arm")
     if cfg.source == "augmented":
         validate_augment(cfg.augment, f"{prefix}augment.")
         from roboassist_vla.data.experts.grasp_experts import GRASP_EXPERT_CLASSES

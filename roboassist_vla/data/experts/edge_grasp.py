@@ -175,10 +175,10 @@ class EdgeGraspStyle:
     jitter: tuple[float, float, float] = (0.003, 0.004, 0.001)
 
 
-EDGE_GRASP_STYLES: dict[str, EdgeGraspStyle] = {
-    "gauze": EdgeGraspStyle(),
-    "surgical_drape": EdgeGraspStyle(),
-}
+# The drape (25 x 18 x 3.5 cm, 0.35 kg) is not edge-grasped: its far side lies 0.46-0.56 m ahead, past
+# the hook's 0.45 m reach; dragging it by palm friction needs ~38 N down (the palm gives ~15 N); and it is
+# thicker than the 3.2 cm gap under the palm with the thumb post set. It is a two-hand class.
+EDGE_GRASP_STYLES: dict[str, EdgeGraspStyle] = {"gauze": EdgeGraspStyle()}
 
 _RAKE_PHASES = ("reach", "lower", "rake", "raise")
 

@@ -40,7 +40,6 @@ from roboassist_vla.control import (
 from roboassist_vla.control.hand_control import FLAT_CLAW, LATERAL_PINCH, PINCH, POWER_GRASP
 from roboassist_vla.data.experts.base import ScriptedExpert
 from roboassist_vla.data.experts.grasp_frames import in_robot_frame
-from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
 
 if TYPE_CHECKING:
     from roboassist_vla.envs.tasks import GraspEnv
@@ -153,6 +152,8 @@ _INSTRUMENT_LATERAL = replace(_SYRINGE_LATERAL, offset=(-0.04, -0.029, 0.030), r
 # cups at the spawn region's far right corner are out of the arm's reach that low (the pre-grasp stalls
 # 5-7 cm high), 3 slide back out of the closing wrap, 1 is pressed into a distractor bottle; 1 cm higher
 # 48/50 (left: one out of reach, the distractor), 1.5 cm higher the same; 2.5 cm higher the grip slips.
+# The one-hand classes (the edge grasp and the two-hand classes have their own styles; gauze's entry here
+# is its top palm pose and pinch, which its edge grasp's hand shapes and its in-hand start use).
 GRASP_STYLES: dict[str, GraspStyle] = {
     "bottle": GraspStyle("side", (-0.01, -0.012, 0.02), _SIDE_PRE, _WRAP, squeeze=_SQUEEZE),
     "blue_capped_cup": GraspStyle("side", (-0.01, -0.014, 0.025), _SIDE_PRE, _WRAP, squeeze=_SQUEEZE),
@@ -167,11 +168,7 @@ GRASP_STYLES: dict[str, GraspStyle] = {
                           jitter=_FLAT_JITTER),
     "gauze": GraspStyle("top", (-0.015, -0.012, 0.035), _TOP_PRE, _PINCH, follow_yaw=True,
                         yaw_period=math.pi / 2),
-    "surgical_drape": GraspStyle("top", (-0.015, -0.012, 0.045), _TOP_PRE, _PINCH, follow_yaw=True),
-    "aluminum_box": GraspStyle("side", (-0.01, -0.012, 0.0), _SIDE_PRE, _WRAP, follow_yaw=True,
-                               squeeze=_SQUEEZE),
 }  # fmt: skip
-assert set(GRASP_STYLES) == set(OBJECT_CLASS_NAMES)
 
 # Palm site orientations in the robot frame (wrist frame: fingers +x, palm normal +y, thumb +z).
 _SIDE = mink.SO3.identity()

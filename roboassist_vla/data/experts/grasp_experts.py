@@ -12,7 +12,8 @@ from typing import TYPE_CHECKING
 from roboassist_vla.data.experts.base import ScriptedExpert
 from roboassist_vla.data.experts.bimanual_grasp import BimanualGraspExpert
 from roboassist_vla.data.experts.edge_grasp import EdgeGraspExpert
-from roboassist_vla.data.experts.grasp import GraspExpert
+from roboassist_vla.data.experts.grasp import GRASP_STYLES, GraspExpert
+from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
 
 if TYPE_CHECKING:
     from roboassist_vla.envs.tasks import GraspEnv
@@ -25,6 +26,7 @@ GRASP_EXPERT_CLASSES: dict[str, type[ScriptedExpert]] = {
     "aluminum_box": BimanualGraspExpert,
 }
 """Object class name -> the expert class that grasps it (classes not listed: :class:`GraspExpert`)."""
+assert set(GRASP_EXPERT_CLASSES) | set(GRASP_STYLES) == set(OBJECT_CLASS_NAMES), "a class nobody grasps"
 
 
 def grasp_expert(env: GraspEnv) -> ScriptedExpert:
