@@ -146,13 +146,17 @@ def _object_in_palm(style, obj):
     return palm.inverse().apply(obj.translation() + obj.rotation().apply(np.asarray(style.center)) - point)
 
 
-def test_roll_lowers_the_thumb_side_and_turns_the_palm_about_the_object():
+@pytest.mark.parametrize("turn,value,palm_axis", [("roll", 0.2, 2), ("tilt", 0.5, 0)])
+def test_roll_and_tilt_turn_the_palm_about_the_object(turn, value, palm_axis):
+    """``roll`` lowers the thumb side (palm +z), ``tilt`` points the fingers (palm +x) down; either keeps
+    the object where it was in the palm frame."""
     obj = mink.SE3.from_rotation_and_translation(mink.SO3.from_z_radians(0.3), np.array([0.35, -0.15, 0.02]))
-    level = with_style("syringe", roll=0.0)
-    rolled = with_style("syringe", roll=0.2)
-    np.testing.assert_allclose(_object_in_palm(level, obj), _object_in_palm(rolled, obj), atol=1e-9)
-    thumbward = [grasp_palm_pose(s, obj)[1].apply(np.array([0.0, 0.0, 1.0])) for s in (level, rolled)]
-    assert abs(thumbward[0][2]) < 1e-9 and thumbward[1][2] == pytest.approx(-math.sin(0.2))
+    level = with_style("syringe", **{turn: 0.0})
+    turned = with_style("syringe", **{turn: value})
+    np.testing.assert_allclose(_object_in_palm(level, obj), _object_in_palm(turned, obj), atol=1e-9)
+    axis = np.eye(3)[palm_axis]
+    heading = [grasp_palm_pose(s, obj)[1].apply(axis) for s in (level, turned)]
+    assert abs(heading[0][2]) < 1e-9 and heading[1][2] == pytest.approx(-math.sin(value))
 
 
 def test_the_grasp_is_placed_about_the_center_point_of_the_object():
@@ -162,16 +166,6 @@ def test_the_grasp_is_placed_about_the_center_point_of_the_object():
     shifted = with_style("syringe", center=(-0.02, 0.0, 0.0))
     moved = grasp_palm_pose(shifted, obj)[0] - grasp_palm_pose(plain, obj)[0]
     np.testing.assert_allclose(moved, obj.rotation().apply(np.array([-0.02, 0.0, 0.0])), atol=1e-12)
-
-
-def test_tilt_turns_the_palm_about_the_object():
-    """A tilted top grasp points the fingers down and keeps the object where it was in the palm frame."""
-    obj = mink.SE3.from_rotation_and_translation(mink.SO3.from_z_radians(0.3), np.array([0.35, -0.15, 0.02]))
-    level = with_style("syringe", tilt=0.0)
-    tilted = with_style("syringe", tilt=0.5)
-    np.testing.assert_allclose(_object_in_palm(level, obj), _object_in_palm(tilted, obj), atol=1e-9)
-    fingers = [grasp_palm_pose(s, obj)[1].apply(np.array([1.0, 0.0, 0.0])) for s in (level, tilted)]
-    assert abs(fingers[0][2]) < 1e-9 and fingers[1][2] == pytest.approx(-math.sin(0.5))
 
 
 @pytest.mark.parametrize("object_yaw", np.linspace(-math.pi, math.pi, 13))
