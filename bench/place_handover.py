@@ -22,17 +22,19 @@ from collections import Counter
 from concurrent.futures import ProcessPoolExecutor
 
 import roboassist_vla.sim  # noqa: F401  (MUJOCO_GL before mujoco is imported)
-from roboassist_vla.data.experts import HandoverExpert, PlaceExpert, RolloutResult, run_expert_episode
+from roboassist_vla.data.experts import HandoverExpert, RolloutResult, ScriptedExpert, run_expert_episode
+from roboassist_vla.data.experts.bimanual_place import place_expert
 from roboassist_vla.envs.in_hand import IN_HAND_CLASSES, start_kind
 from roboassist_vla.envs.registration import EPISODE_STEPS
 from roboassist_vla.envs.tasks import HandoverEnv, PlaceEnv
 from roboassist_vla.eval.statistics import wilson_interval
 
-TASKS = {"place": (PlaceEnv, PlaceExpert), "handover": (HandoverEnv, HandoverExpert)}
+# task -> (env class, expert class or factory: place picks the two-hand expert for a two-hand class)
+TASKS = {"place": (PlaceEnv, place_expert), "handover": (HandoverEnv, HandoverExpert)}
 
 
 # Per worker process: one environment and expert per (task, class), built on first use.
-_WORKER_ENVS: dict[tuple[str, str], tuple[PlaceEnv | HandoverEnv, PlaceExpert | HandoverExpert]] = {}
+_WORKER_ENVS: dict[tuple[str, str], tuple[PlaceEnv | HandoverEnv, ScriptedExpert]] = {}
 
 
 def _run_one(args: tuple[str, str, int, bool]) -> RolloutResult:
@@ -74,9 +76,10 @@ def report(task: str, name: str, results: list[RolloutResult], wall: float, fini
         if (v is True if k == "omega_violation" else v is False) and k != "success"
     )
     fail = ", ".join(f"{p}: {c}" for p, c in where.most_common()) or "-"
+    kind = start_kind(name) if name in IN_HAND_CLASSES else "hands"  # a two-hand class: in both hands
     false = ", ".join(f"{k}: {c}" for k, c in why.most_common()) or "-"
     return (
-        f"{task:9s} {name:20s} {start_kind(name):6s} {ok:3d}/{n:<3d} {wilson_interval(ok, n)!s:26s} "
+        f"{task:9s} {name:20s} {kind:6s} {ok:3d}/{n:<3d} {wilson_interval(ok, n)!s:26s} "
         + (f"at end {end:3d}/{n:<3d} {wilson_interval(end, n)!s:26s} " if finish else "at end -  ")
         + f"len {steps:5.1f}  {ms:5.1f} ms/step  "
         f"wall {wall:5.1f} s  failures end in [{fail}], false: [{false}]"

@@ -62,7 +62,7 @@ REPO_NAMESPACE = "roboassist"
 # skill -> (environment class in roboassist_vla.envs.tasks, expert module, expert class)
 SKILL_BINDINGS: dict[str, tuple[str, str, str]] = {
     "grasp": ("GraspEnv", "roboassist_vla.data.experts.grasp_experts", "grasp_expert"),
-    "place": ("PlaceEnv", "roboassist_vla.data.experts.place", "PlaceExpert"),
+    "place": ("PlaceEnv", "roboassist_vla.data.experts.bimanual_place", "place_expert"),
     "handover": ("HandoverEnv", "roboassist_vla.data.experts.handover", "HandoverExpert"),
 }
 
@@ -115,7 +115,6 @@ class RecordConfig:
 def validate(cfg: RecordConfig, prefix: str = "") -> None:
     """Raise :class:`ConfigError` naming the first bad field (``prefix`` + field name)."""
     from roboassist_vla.envs.base import CAMERA_KEYS
-    from roboassist_vla.envs.registration import task_arms
     from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
 
     def bad(name: str, value: object, expected: str) -> ConfigError:
@@ -143,7 +142,7 @@ def validate(cfg: RecordConfig, prefix: str = "") -> None:
             raise bad(name, getattr(cfg, name), "at least 32 pixels (the AV1 video encoder's minimum)")
     if cfg.max_steps is not None and cfg.max_steps < 1:
         raise bad("max_steps", cfg.max_steps, "a positive number of control steps, or null")
-    if cfg.source == "teleop" and cfg.skill == "grasp" and task_arms(f"grasp_{cfg.object}") == "both":
+    if cfg.source == "teleop" and cfg.object is not None and skill_layout(cfg).arms == "both":
         raise bad("object", cfg.object, "a one-hand class: the teleoperators drive one arm")
     if cfg.source == "augmented":
         validate_augment(cfg.augment, f"{prefix}augment.")
@@ -167,12 +166,15 @@ def dataset_root(cfg: RecordConfig) -> Path:
 
 def skill_layout(cfg: RecordConfig) -> ActionLayout:
     """The action/state layout of the skill's environment for ``cfg.object``: right arm + hand (the
-    per-skill tasks' default), both arms for a grasp of a two-hand class (the aluminium box)."""
+    per-skill tasks' default), both arms for a grasp or place of a two-hand class (the aluminium box,
+    the surgical drape)."""
     from roboassist_vla.envs.layout import ActionLayout
-    from roboassist_vla.envs.tasks import grasp_arms
+    from roboassist_vla.envs.tasks import grasp_arms, place_arms
 
     if cfg.skill == "grasp" and cfg.object is not None:
         return ActionLayout(grasp_arms(cfg.object))
+    if cfg.skill == "place" and cfg.object is not None:
+        return ActionLayout(place_arms(cfg.object))
     return ActionLayout()
 
 
@@ -331,7 +333,7 @@ def _scripted_producer(
     max_steps = episode_length_cap(cfg)
 
     def produce(seed: int) -> tuple[Episode, dict[str, Any]]:
-        return run_demonstration(env, expert, cfg.skill, seed, max_steps), {"expert": expert_type.__name__}
+        return run_demonstration(env, expert, cfg.skill, seed, max_steps), {"expert": type(expert).__name__}
 
     return produce
 

@@ -41,6 +41,7 @@ from roboassist_vla.envs.predicates import (
     place_check,
 )
 from roboassist_vla.envs.registration import task_arms
+from roboassist_vla.envs.two_hand_start import TWO_HAND_CARRY_POINT, TwoHandHeldStart, TwoHandStart
 from roboassist_vla.sim.exceptions import ConfigError
 from roboassist_vla.sim.scene import objects as scene_objects
 from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
@@ -88,6 +89,12 @@ def grasp_arms(object_class: str) -> ArmSelection:
     return task_arms(f"grasp_{object_class}")  # type: ignore[return-value]
 
 
+def place_arms(object_class: str) -> ArmSelection:
+    """The arms :class:`PlaceEnv` drives for ``object_class`` by default: both for a two-hand class
+    (the ``place`` task id names no object, so the arms follow the class)."""
+    return "both" if scene_objects.object_class(object_class, "env.object_class").hands == 2 else "right"
+
+
 def _reach(side: str) -> tuple[float, float]:
     x, y = RIGHT_HAND_REACH
     return (x, y if side == "right" else -y)
@@ -97,9 +104,15 @@ def _station_over(target_xy: np.ndarray, yaw: float, side: str) -> Station:
     """The base pose of heading ``yaw`` that brings ``side``'s reach point over ``target_xy``."""
     if side == "right":
         return station_reaching(target_xy, yaw)
+    return _station_bringing(_reach(side), target_xy, yaw)
+
+
+def _station_bringing(local_xy: tuple[float, float], target_xy: np.ndarray, yaw: float) -> Station:
+    """The base pose of heading ``yaw`` that brings the robot-frame point ``local_xy`` (forward, left;
+    m) over ``target_xy`` (world, m)."""
     c, s = math.cos(yaw), math.sin(yaw)
-    rx, ry = _reach(side)
-    return Station(float(target_xy[0] - (c * rx - s * ry)), float(target_xy[1] - (s * rx + c * ry)), yaw)
+    x, y = local_xy
+    return Station(float(target_xy[0] - (c * x - s * y)), float(target_xy[1] - (s * x + c * y)), yaw)
 
 
 class GraspEnv(RoboAssistEnv):
@@ -173,14 +186,35 @@ class GraspEnv(RoboAssistEnv):
 
 
 class _HeldObjectEnv(RoboAssistEnv):
-    """Tasks that start with ``object_class`` held in the primary hand."""
+    """Tasks that start with ``object_class`` held in the primary hand or, for a two-hand class of a
+    task that allows one (:attr:`TWO_HAND`), in both hands (:mod:`roboassist_vla.envs.two_hand_start`;
+    the action then drives both arms)."""
 
-    def __init__(self, object_class: str = "gauze", **kwargs: Any) -> None:
-        check_in_hand_class(object_class, "env.object_class")
+    TWO_HAND = False  # whether the task takes a two-hand class
+
+    def __init__(self, object_class: str = "gauze", arms: ArmSelection | None = None, **kwargs: Any) -> None:
+        cls = scene_objects.object_class(object_class, "env.object_class")
+        self.two_hand = self.TWO_HAND and cls.hands == 2
+        if self.two_hand:
+            if arms not in (None, "both"):
+                raise ConfigError("env.arms", arms, f"'both': the {object_class} is carried with two hands")
+            arms = "both"
+        else:
+            check_in_hand_class(object_class, "env.object_class")
         self.held = object_class
-        super().__init__(**kwargs)
-        self._in_hand = InHandStart(self, object_class, self.layout.primary_side)
-        self.held_start: HeldStart | None = None
+        super().__init__(arms=arms or "right", **kwargs)
+        self._in_hand: InHandStart | TwoHandStart
+        if self.two_hand:
+            top = self.model.geom(self.scene.tables[HANDOVER_TABLE].top_geom).id
+            self._in_hand = TwoHandStart(self, object_class, top)
+        else:
+            self._in_hand = InHandStart(self, object_class, self.layout.primary_side)
+        self.held_start: HeldStart | TwoHandHeldStart | None = None
+
+    def holding_geoms(self) -> np.ndarray:
+        """The hand geoms that hold the object: the primary hand's, both hands' for a two-hand class."""
+        sides = self.layout.sides if self.two_hand else (self.layout.primary_side,)
+        return np.concatenate([self.hand_geoms(side) for side in sides])
 
     def _sample(self, rng: np.random.Generator) -> EpisodeSample:
         others = tuple(n for n in self.scene.config.objects if n != self.held)
@@ -197,9 +231,11 @@ def place_target(table: TableConfig) -> OrientedBox:
 
 
 class PlaceEnv(_HeldObjectEnv):
-    """Put the held object down inside the handover table's target area and let go."""
+    """Put the held object down inside the handover table's target area and let go (a two-hand class:
+    carried in both hands, the action drives both arms; ``arms`` is then ``"both"`` or ``None``)."""
 
     task = "place"
+    TWO_HAND = True
 
     def __init__(self, object_class: str = "gauze", **kwargs: Any) -> None:
         super().__init__(object_class, **kwargs)
@@ -210,7 +246,10 @@ class PlaceEnv(_HeldObjectEnv):
     def _station(self, sample: EpisodeSample) -> Station:
         nominal = self.scene.tables[HANDOVER_TABLE].config
         target = nominal.to_world(PLACE_TARGET_CENTER)
-        return _station_over(target, nominal.yaw + math.pi / 2.0, self.layout.primary_side)
+        yaw = nominal.yaw + math.pi / 2.0
+        if self.two_hand:  # the carry point between the hands over the target centre
+            return _station_bringing(TWO_HAND_CARRY_POINT, target, yaw)
+        return _station_over(target, yaw, self.layout.primary_side)
 
     def target_area(self) -> OrientedBox:
         assert self.sample is not None
@@ -219,7 +258,8 @@ class PlaceEnv(_HeldObjectEnv):
     def _check(self) -> PlaceCheck:
         body, geoms = self.object_ids(self.held)
         top = self.model.geom(self.scene.tables[HANDOVER_TABLE].top_geom).id
-        return place_check(self.model, self.data, body, geoms, self.hand_geoms(), top, self.target_area())
+        hands = self.holding_geoms()
+        return place_check(self.model, self.data, body, geoms, hands, top, self.target_area())
 
 
 class HandoverEnv(_HeldObjectEnv):

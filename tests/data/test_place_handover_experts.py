@@ -54,7 +54,7 @@ def test_a_start_that_does_not_hold_is_refused(place_bottle):
     with pytest.raises(InHandStartError, match="bottle"):
         start.apply(np.random.default_rng(0))
     with pytest.raises(ConfigError, match=r"env\.object_class"):
-        PlaceEnv("aluminum_box", obs_type="state")
+        HandoverEnv("aluminum_box", obs_type="state")
 
 
 @pytest.mark.parametrize("seed", [0, 1])
