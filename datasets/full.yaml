@@ -3,7 +3,7 @@
 # Seeds are disjoint per dataset entry, so no two demonstrations of a dataset share a seed.
 #   roboassist build-corpus --recipe=datasets/full.yaml --root=outputs/datasets/full
 # (resumable: the same command with --resume=true continues an interrupted build)
-description: training corpus - 200 scripted attempts per grasp class, 300 place, 300 handover (60 per held class)
+description: training corpus - 200 scripted attempts per grasp class, 300 place + 120 two-hand place, 300 handover (60 per held class)
 defaults:
   source: scripted
   fps: 30
@@ -18,6 +18,9 @@ datasets:
   - {skill: place, object: gauze, episodes: 60, seed: 20000}
   - {skill: place, object: syringe, episodes: 60, seed: 30000}
   - {skill: place, object: surgical_instrument, episodes: 60, seed: 40000}
+  # Two-hand places (26-dim actions) go to their own dataset, roboassist/place_two_hand.
+  - {skill: place, object: surgical_drape, episodes: 60, seed: 50000}
+  - {skill: place, object: aluminum_box, episodes: 60, seed: 60000}
   - {skill: handover, object: bottle, episodes: 60, seed: 0}
   - {skill: handover, object: blue_capped_cup, episodes: 60, seed: 10000}
   - {skill: handover, object: gauze, episodes: 60, seed: 20000}

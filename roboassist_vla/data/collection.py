@@ -155,8 +155,15 @@ def validate(cfg: RecordConfig, prefix: str = "") -> None:
 
 
 def repo_id(skill: str, object_class: str | None) -> str:
-    """``roboassist/grasp_<object>`` for grasp, ``roboassist/<skill>`` otherwise."""
+    """``roboassist/grasp_<object>`` for grasp, ``roboassist/place_two_hand`` for a place of a two-hand
+    class (its 26-dim actions and states can't share a dataset with the one-hand places),
+    ``roboassist/<skill>`` otherwise."""
+    from roboassist_vla.sim.scene.objects import OBJECT_CLASSES
+
     name = f"grasp_{object_class}" if skill == "grasp" else skill
+    cls = OBJECT_CLASSES.get(object_class or "")
+    if skill == "place" and cls is not None and cls.hands == 2:
+        name = "place_two_hand"
     return f"{REPO_NAMESPACE}/{name}"
 
 

@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from roboassist_vla.data.collection import RecordConfig, expert_class, skill_layout, validate
+from roboassist_vla.data.collection import RecordConfig, expert_class, repo_id, skill_layout, validate
 from roboassist_vla.data.experts import run_expert_episode
 from roboassist_vla.data.experts.bimanual_place import BimanualPlaceExpert, place_expert
 from roboassist_vla.envs.in_hand import InHandStartError
@@ -39,6 +39,9 @@ def test_a_two_hand_place_drives_both_arms_26_numbers(envs):
         assert layout.arms == "both" and len(layout.action_names()) == 26
         assert isinstance(expert_class("place")(env), BimanualPlaceExpert)
     assert skill_layout(RecordConfig(skill="place", object="gauze")).arms == "right"
+    # 26-dim places get a dataset of their own; the one-hand ones share roboassist/place.
+    assert repo_id("place", BOX) == repo_id("place", DRAPE) == "roboassist/place_two_hand"
+    assert repo_id("place", "gauze") == repo_id("place", None) == "roboassist/place"
     with pytest.raises(ConfigError, match="object"):  # the teleoperators drive one arm
         validate(RecordConfig(skill="place", source="teleop", object=BOX))
     with pytest.raises(ConfigError, match=r"env\.arms"):

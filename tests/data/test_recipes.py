@@ -28,7 +28,8 @@ def test_full_recipe_covers_every_grasp_class_place_and_handover():
     # Place and handover with every class a hand can hold; entries sharing a dataset never share a seed.
     for skill in ("place", "handover"):
         entries = [c for c in recipe.datasets if c.skill == skill]
-        assert {c.object for c in entries} == set(IN_HAND_CLASSES)
+        two_hand = {"surgical_drape", "aluminum_box"} if skill == "place" else set()
+        assert {c.object for c in entries} == set(IN_HAND_CLASSES) | two_hand
         seeds = [s for c in entries for s in range(c.seed, c.seed + c.episodes)]
         assert len(seeds) == len(set(seeds))
 
