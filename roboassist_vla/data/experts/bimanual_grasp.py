@@ -46,8 +46,7 @@ from roboassist_vla.control import (
     HandController,
     PalmTarget,
 )
-from roboassist_vla.data.experts.base import ScriptedExpert
-from roboassist_vla.data.experts.grasp import GraspTiming
+from roboassist_vla.data.experts.arm_script import ArmScriptExpert, GraspTiming
 from roboassist_vla.data.experts.grasp_frames import in_robot_frame
 
 if TYPE_CHECKING:
@@ -240,7 +239,7 @@ def bimanual_palm_poses(
     return poses
 
 
-class BimanualGraspExpert(ScriptedExpert):
+class BimanualGraspExpert(ArmScriptExpert):
     """Scripted two-hand grasp-and-lift of ``env.target`` (a two-hand class) in a :class:`GraspEnv`
     whose action drives both arms (``arms="both"``).
 
@@ -272,20 +271,9 @@ class BimanualGraspExpert(ScriptedExpert):
 
     # ------------------------------------------------------------------------------------ episode
     def _on_reset(self) -> None:
-        t, rng = self.timing, self.rng
-        scale = self._speed_scale = 1.0 + rng.uniform(-t.variation, t.variation)
-        self.arm = CartesianArmController(
-            self.ik,
-            CartesianArmConfig(max_speed=t.speed * scale, max_angular_speed=t.angular_speed * scale,
-                               dt=self.env.control_dt),
-        )  # fmt: skip
-        self._jitter = {s: rng.uniform(-1.0, 1.0, size=3) * np.asarray(self.style.jitter) for s in SIDES}
-        self._dwell = int(rng.integers(t.dwell[0], t.dwell[1] + 1))
-        self._close_steps = int(rng.integers(t.close_steps[0], t.close_steps[1] + 1))
-        self._settle_steps = int(rng.integers(t.settle_steps[0], t.settle_steps[1] + 1))
-        self._closure = 0.0
-        self._goal_set = False
-        self._last_arm: np.ndarray | None = None
+        self._speed_scale = self._draw_speed()
+        self._jitter = {s: self.rng.uniform(-1.0, 1.0, size=3) * np.asarray(self.style.jitter) for s in SIDES}
+        self._draw_script()
         self._last_palms: np.ndarray | None = None
         self._still_steps = 0
 
@@ -337,14 +325,6 @@ class BimanualGraspExpert(ScriptedExpert):
         self._maybe_advance()
         return np.concatenate(action).astype(np.float32)
 
-    def _commanded_qpos(self) -> np.ndarray:
-        """The state with both arms where they were last commanded (as GraspExpert: solving from the
-        measured, lagging arms feeds the joint PD's tracking error back into the targets)."""
-        qpos = self.env.data.qpos.copy()
-        if self._last_arm is not None:
-            qpos[self._arm_qpos] = self._last_arm
-        return qpos
-
     def _palm_error(self) -> float:
         """The larger distance (m) of a measured palm site from its goal; also counts the steps the
         palms have been still (:data:`STILL_SPEED`)."""
@@ -360,20 +340,9 @@ class BimanualGraspExpert(ScriptedExpert):
         goals = np.array([self.arm.goals[s].translation() for s in SIDES])
         return float(np.max(np.linalg.norm(palms - goals, axis=1)))
 
-    def _maybe_advance(self) -> None:
-        n = self.steps_in_phase
-        if self.phase == "hold":
-            return
-        if self.phase == "close":
-            if n >= self._close_steps + self._settle_steps:
-                self.advance()
-                self._goal_set = False
-            return
+    def _reached(self) -> bool:
         commanded = all(self.arm.at_goal(s, tolerance=1e-3) for s in SIDES)
         error = self._palm_error()
         # A palm the IK brings only near its goal (a best effort at the arm's reach) or that rests on
         # the object stops short of the goal: once it stands still, waiting longer gains nothing.
-        reached = commanded and (error < self.timing.settle_error or self._still_steps >= STILL_STEPS)
-        if (reached and n >= self._dwell) or n >= self.timing.max_phase_steps:
-            self.advance()
-            self._goal_set = False
+        return commanded and (error < self.timing.settle_error or self._still_steps >= STILL_STEPS)

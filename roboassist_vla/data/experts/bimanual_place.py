@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from roboassist_vla.data.experts.arm_script import GraspTiming
 from roboassist_vla.data.experts.base import ScriptedExpert
 from roboassist_vla.data.experts.bimanual_grasp import (
     BIMANUAL_STYLES,
@@ -30,7 +31,6 @@ from roboassist_vla.data.experts.bimanual_grasp import (
     BimanualGraspExpert,
     handle_axis,
 )
-from roboassist_vla.data.experts.grasp import GraspTiming
 from roboassist_vla.data.experts.grasp_frames import in_robot_frame
 from roboassist_vla.data.experts.place import PlaceExpert
 from roboassist_vla.envs.two_hand_start import TwoHandHeldStart

@@ -38,7 +38,7 @@ from roboassist_vla.control import (
     PalmTarget,
 )
 from roboassist_vla.control.hand_control import FLAT_CLAW, LATERAL_PINCH, PINCH, POWER_GRASP
-from roboassist_vla.data.experts.base import ScriptedExpert
+from roboassist_vla.data.experts.arm_script import ArmScriptExpert, GraspTiming
 from roboassist_vla.data.experts.grasp_frames import in_robot_frame
 
 if TYPE_CHECKING:
@@ -215,22 +215,7 @@ def grasp_palm_pose(
     return point + (frame @ turn).apply(offset), frame @ turn @ base, frame
 
 
-@dataclass
-class GraspTiming:
-    """Speeds and durations; each episode scales them by a seeded factor (``variation``)."""
-
-    speed: float = 0.3  # m/s of the commanded palm
-    angular_speed: float = 1.5  # rad/s
-    reach_height: float = 0.08  # the reach waypoint is this far above the pre-grasp point, m
-    dwell: tuple[int, int] = (2, 6)  # steps to wait at a reached goal (min, max)
-    close_steps: tuple[int, int] = (12, 20)
-    settle_steps: tuple[int, int] = (6, 10)
-    max_phase_steps: int = 60
-    settle_error: float = 0.006  # a goal counts as reached when the palm site is this close to it, m
-    variation: float = 0.2  # speeds are scaled by a factor in [1 - v, 1 + v]
-
-
-class GraspExpert(ScriptedExpert):
+class GraspExpert(ArmScriptExpert):
     """Scripted grasp-and-lift of ``env.target`` in a :class:`GraspEnv`.
 
     Args:
@@ -262,22 +247,11 @@ class GraspExpert(ScriptedExpert):
 
     # ------------------------------------------------------------------------------------ episode
     def _on_reset(self) -> None:
-        t, rng = self.timing, self.rng
-        scale = 1.0 + rng.uniform(-t.variation, t.variation)
-        self.arm = CartesianArmController(
-            self.ik,
-            CartesianArmConfig(max_speed=t.speed * scale, max_angular_speed=t.angular_speed * scale,
-                               dt=self.env.control_dt),
-        )  # fmt: skip
-        self._jitter_draw = rng.uniform(-1.0, 1.0, size=3)  # scaled by the episode style's ``jitter``
-        self._dwell = int(rng.integers(t.dwell[0], t.dwell[1] + 1))
-        self._close_steps = int(rng.integers(t.close_steps[0], t.close_steps[1] + 1))
-        self._settle_steps = int(rng.integers(t.settle_steps[0], t.settle_steps[1] + 1))
-        self._closure = 0.0
-        self._goal_set = False
+        self._draw_speed()
+        self._jitter_draw = self.rng.uniform(-1.0, 1.0, size=3)  # scaled by the episode style's ``jitter``
+        self._draw_script()
         self.episode_style = self.style
         self._style_chosen = False
-        self._last_arm: np.ndarray | None = None
 
     # ------------------------------------------------------------------------------------ geometry
     def object_pose(self, info: dict[str, Any]) -> mink.SE3:
@@ -349,16 +323,6 @@ class GraspExpert(ScriptedExpert):
         self._maybe_advance()
         return np.concatenate([arm, hand]).astype(np.float32)
 
-    def _commanded_qpos(self) -> np.ndarray:
-        """The state with the arm where it was last commanded: the IK then steps from its own last
-        solution. Solving from the measured, lagging arm instead feeds the joint PD's tracking error
-        back into the targets, and the arm chatters (measured: elbow at ~4 rad/s while the palm goal
-        stood still, the palm 3 cm off its goal)."""
-        qpos = self.env.data.qpos.copy()
-        if self._last_arm is not None:
-            qpos[self._arm_qpos] = self._last_arm
-        return qpos
-
     def _palm_error(self) -> float:
         """Distance (m) of the measured palm site from the goal."""
         goal = self.arm.goals[self.side].translation()
@@ -366,21 +330,8 @@ class GraspExpert(ScriptedExpert):
             np.linalg.norm(self.arm.palm_in_world(self.env.data.qpos, self.side).translation() - goal)
         )
 
-    def _maybe_advance(self) -> None:
-        n = self.steps_in_phase
-        if self.phase == "hold":
-            return
-        if self.phase == "close":
-            if n >= self._close_steps + self._settle_steps:
-                self.advance()
-                self._goal_set = False
-            return
-        reached = (
-            self.arm.at_goal(self.side, tolerance=1e-3) and self._palm_error() < self.timing.settle_error
-        )
-        if (reached and n >= self._dwell) or n >= self.timing.max_phase_steps:
-            self.advance()
-            self._goal_set = False
+    def _reached(self) -> bool:
+        return self.arm.at_goal(self.side, tolerance=1e-3) and self._palm_error() < self.timing.settle_error
 
 
 def with_style(expert_class: str, **changes: Any) -> GraspStyle:
