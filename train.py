@@ -1,13 +1,20 @@
-"""Fine-tune the action experts: `python train.py --policy.type=... --dataset.root=...`.
+"""Fine-tune the action experts.
 
-Thin entry over roboassist_vla and LeRobot's trainer. The expert policy (shared backbone,
-per-object grasp experts, shared place/handover experts) lands with its issue; until then this
-entry says so instead of pretending to train.
+    python train.py --config_path=configs/train/experts.yaml            # stage 1 + stage 2, every expert
+    python train.py --stage=experts --experts='[grasp_bottle]' --resume=true
+    accelerate launch --num_processes=2 --cpu train.py ...               # several processes / machines
+    python train.py --policy.type=act --dataset.repo_id=roboassist/grasp_bottle --dataset.root=...  # stock
+
+With ``--policy.type`` naming another LeRobot policy (act, diffusion, ...), this is LeRobot's own
+trainer on the same datasets (offline defaults filled in); otherwise it is the stage-wise recipe of
+:mod:`roboassist_vla.training` for ``roboassist_expert``.
 """
+
+from __future__ import annotations
 
 import sys
 
+from roboassist_vla.training.cli import main
+
 if __name__ == "__main__":
-    print("train.py: expert training is not implemented yet (see docs/ARCHITECTURE.md, 'Not yet built')",
-          file=sys.stderr)  # fmt: skip
-    sys.exit(2)
+    sys.exit(main(sys.argv[1:]))

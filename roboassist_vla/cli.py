@@ -35,6 +35,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     ),
     "dataset": ("roboassist_vla.scripts.dataset", "inspect datasets: summary, viz (Rerun .rrd)"),
     "viz": ("roboassist_vla.scripts.viz", "Rerun recording of a dataset episode with its metadata"),
+    "eval": ("roboassist_vla.scripts.eval", "closed-loop evaluation suites (--suite=experts): table + plot"),
 }
 
 
@@ -61,11 +62,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     from draccus.utils import DecodingError
 
     from roboassist_vla.data.exceptions import DataError
+    from roboassist_vla.policies.errors import PolicyError
     from roboassist_vla.sim.exceptions import SimError
 
     try:
         return int(module.main(rest) or 0)
-    except (SimError, DataError, DecodingError) as err:
+    except (SimError, DataError, PolicyError, DecodingError) as err:
         print(f"roboassist {command}: error: {one_line(err)}", file=sys.stderr)
         return 1
 

@@ -46,7 +46,7 @@ find_python312() {
   return 1
 }
 
-stamp_value="$(cat pyproject.toml lerobot_robot_roboassist/pyproject.toml | sha256sum | cut -d' ' -f1) $(pwd -P)"
+stamp_value="$(cat pyproject.toml plugins/*/pyproject.toml | sha256sum | cut -d' ' -f1) $(pwd -P)"
 stamp_file="$VENV/.roboassist-install"
 if [ ! -x "$VENV/bin/python" ]; then
   py=$(find_python312) || { echo "[setup] error: python3.12 not found (lerobot 0.6 needs Python 3.12; try pyenv install 3.12)" >&2; exit 1; }
@@ -59,10 +59,13 @@ if [ "$(cat "$stamp_file" 2>/dev/null)" != "$stamp_value" ]; then
   # This machine's pip config lists local wheel folders that pip warns about once per package.
   "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check -e '.[dev]' \
     2> >(grep -v '^WARNING: Location .* is ignored' >&2)
-  # The LeRobot plugin shim: stock lerobot CLIs find our robot and teleoperators by this
-  # distribution's name (lerobot_robot_*), so --robot.type=roboassist_sim_g1 works without flags.
-  "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check --no-deps -e ./lerobot_robot_roboassist \
-    2> >(grep -v '^WARNING: Location .* is ignored' >&2)
+  # The LeRobot plugin shims: stock lerobot CLIs import installed distributions by name prefix
+  # (lerobot_robot_*, lerobot_policy_*, lerobot_env_*), so --robot.type=roboassist_sim_g1,
+  # --policy.type=roboassist_expert and --env.type=roboassist work without discover flags.
+  for plugin in plugins/lerobot_*_roboassist; do
+    "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check --no-deps -e "./$plugin" \
+      2> >(grep -v '^WARNING: Location .* is ignored' >&2)
+  done
   echo "$stamp_value" > "$stamp_file"
 fi
 

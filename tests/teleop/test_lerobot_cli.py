@@ -73,13 +73,13 @@ def test_record_writes_our_layout_and_replays_exactly(recorded, new_robot):
 
 
 def test_replay_finds_the_plugin_through_the_shim_distribution(recorded, tmp_path):
-    # What `pip install -e ./lerobot_robot_roboassist` leaves behind: a dist-info naming the
+    # What `pip install -e ./plugins/lerobot_robot_roboassist` leaves behind: a dist-info naming the
     # distribution (lerobot imports installed distributions named lerobot_robot_*), and the package.
     dist_info = tmp_path / "site" / "lerobot_robot_roboassist-0.1.0.dist-info"
     dist_info.mkdir(parents=True)
     metadata = "Metadata-Version: 2.1\nName: lerobot_robot_roboassist\nVersion: 0.1.0\n"
     (dist_info / "METADATA").write_text(metadata)
-    path = os.pathsep.join([str(dist_info.parent), str(REPO / "lerobot_robot_roboassist")])
+    path = os.pathsep.join([str(dist_info.parent), str(REPO / "plugins" / "lerobot_robot_roboassist")])
     run_cli([
         str(BIN / "lerobot-replay"), *ROBOT_ARGS, f"--robot.calibration_dir={tmp_path / 'calib'}",
         f"--dataset.repo_id={REPO_ID}", f"--dataset.root={recorded}", "--dataset.episode=0",
