@@ -118,7 +118,10 @@ class ProtectedRegion:
 
     def clearance(self, reference_xy: Sequence[float] | np.ndarray) -> float:
         """Signed clearance d (m) of the navigation reference (x, y) to ∂Ω_op; d > 0 outside."""
-        p = np.asarray(reference_xy, dtype=float)
+        try:
+            p = np.asarray(reference_xy, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise InvalidSignalError("reference_xy", f"expected 2 floats (m), got {reference_xy!r}") from exc
         if p.shape != (2,):
             raise InvalidSignalError("reference_xy", f"expected shape (2,), got {p.shape}")
         x, y = p.tolist()

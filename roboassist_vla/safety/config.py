@@ -25,26 +25,21 @@ def _require(owner: object, name: str, ok: bool, requirement: str) -> None:
         raise InvalidConfigError(type(owner).__name__, name, getattr(owner, name), requirement)
 
 
+def _real(value: object) -> bool:
+    # A bool is an int to Python but never a physical quantity here.
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
 def _positive(owner: object, *names: str) -> None:
     for name in names:
         value = getattr(owner, name)
-        _require(
-            owner,
-            name,
-            isinstance(value, (int, float)) and math.isfinite(value) and value > 0,
-            "> 0 and finite",
-        )
+        _require(owner, name, _real(value) and value > 0, "> 0 and finite")
 
 
 def _non_negative(owner: object, *names: str) -> None:
     for name in names:
         value = getattr(owner, name)
-        _require(
-            owner,
-            name,
-            isinstance(value, (int, float)) and math.isfinite(value) and value >= 0,
-            ">= 0 and finite",
-        )
+        _require(owner, name, _real(value) and value >= 0, ">= 0 and finite")
 
 
 def _positive_int(owner: object, *names: str) -> None:
@@ -109,15 +104,17 @@ class SupervisorConfig:
     reach the surgeon's head needs a lower region (face 65 N, skull 130 N in Table A.2).
     The detector trips
 
-    * when a link's force exceeds the quasi-static value for ``force_persistence_ticks`` consecutive
-      ticks (2 ticks = 40 ms at 50 Hz: a single-tick contact-solver spike does not stop the robot,
-      and the latency stays at one tick, the paper's 20.11 ms force path), or
+    * when a link's force exceeds the quasi-static value now and on ``force_persistence_ticks`` of
+      the last 2·``force_persistence_ticks`` − 1 ticks (2 of 3 ticks at 50 Hz: a single-tick
+      contact-solver spike does not stop the robot, a contact chattering every other tick does, and
+      the latency of a steady contact stays at one tick, the paper's 20.11 ms force path), or
     * immediately, in the first tick a force exceeds the transient value: no spike that could
       already hurt is ever filtered by persistence.
 
     Joint velocity (e^V): per-joint limits are an input (read from the MJCF by the sim); the trip
-    level is ``joint_velocity_limit_fraction`` × limit, held for ``joint_velocity_persistence_ticks``
-    (default 1: a speed over the limit is never normal).
+    level is ``joint_velocity_limit_fraction`` × limit, persistent over ``joint_velocity_persistence_ticks``
+    the same way (default 1: a speed over the limit is never normal). A non-finite force or velocity
+    reading trips in its first tick whatever the persistence (``safety/detectors.py``).
 
     Oscillation (e^O): at least ``oscillation_min_sign_changes`` sign changes of one joint's velocity,
     counting only samples with |q̇| > ``oscillation_amplitude_rad_s``, within the last

@@ -2,15 +2,20 @@
 
     e_t = e_t^F ∨ e_t^V ∨ e_t^O                                   (paper, eq. anomaly_flag)
 
-* e^F (:class:`ForceDetector`): per-link contact-force magnitude ‖F_i‖ (N) above its limit for
-  ``persistence`` consecutive ticks, or above its transient limit in any single tick.
-* e^V (:class:`JointVelocityDetector`): |q̇_j| (rad/s) above its limit for ``persistence``
-  consecutive ticks.
+* e^F (:class:`ForceDetector`): per-link contact-force magnitude ‖F_i‖ (N) above its limit now and
+  on at least ``persistence`` of the last 2·``persistence`` − 1 ticks, or above its transient limit
+  in any single tick.
+* e^V (:class:`JointVelocityDetector`): |q̇_j| (rad/s) above its limit now and on at least
+  ``persistence`` of the last 2·``persistence`` − 1 ticks.
 * e^O (:class:`OscillationDetector`): at least ``min_sign_changes`` sign changes of one joint's
   q̇ within the last ``window`` ticks, counting only samples with |q̇_j| > ``amplitude``.
 
-"Above" is strict: a value equal to its threshold is not an anomaly. Non-finite readings count as
-above every threshold of e^F and e^V: a broken sensor stops the robot instead of passing unseen.
+Persistence is a majority over a window rather than a run of consecutive ticks, so a fault that
+comes and goes (a contact chattering in the solver, a sensor dropping out every other tick) trips
+like a steady one, after at most 2·``persistence`` − 1 ticks instead of never; a steady fault still
+trips on its ``persistence``-th tick. "Above" is strict: a value equal to its threshold is not an
+anomaly. A non-finite reading (NaN, ±inf) is not a measurement that persistence could filter: it
+trips e^F and e^V in the tick it arrives, so a broken sensor stops the robot however intermittent.
 Thresholds come from :class:`~roboassist_vla.safety.config.SupervisorConfig`.
 """
 
@@ -59,37 +64,61 @@ def _offenders(tripped: np.ndarray) -> np.ndarray:
 
 
 class Persistence:
-    """Per-channel count of consecutive ticks a condition held; resets to 0 when it does not."""
+    """Per channel: the condition held now and on at least ``ticks`` of the last 2·``ticks`` − 1 ticks.
+
+    With ``ticks`` = 1 this is "holds now". The window is a ring of per-tick conditions and a running
+    count per channel, so a tick costs a few array operations whatever the window length.
+    """
 
     def __init__(self, size: int, ticks: int) -> None:
         self.ticks = _count_param("Persistence", "ticks", ticks)
-        self._count = np.zeros(size)
+        self.window_ticks = 2 * ticks - 1
+        self._ring = np.zeros((self.window_ticks, size))
+        self._count = np.zeros(size)  # conditions held per channel inside the window
+        self._slot = 0
         # Array operands and out= buffers: this runs every control tick, and numpy's scalar
         # conversions and allocations cost more than the arithmetic on a few dozen channels.
-        self._one = np.ones(size)
         self._ticks = np.full(size, float(ticks))
         self._held = np.zeros(size, dtype=bool)
-        self._counting = False  # some count may be non-zero; lets the nominal tick skip the arrays
+        self._pending = 0  # clean ticks still to push before the window holds no condition
+
+    def _push(self, condition: np.ndarray | None) -> None:
+        row = self._ring[self._slot]
+        np.subtract(self._count, row, out=self._count)  # the tick leaving the window
+        if condition is None:
+            row[:] = 0.0
+        else:
+            np.copyto(row, condition)
+            np.add(self._count, row, out=self._count)
+        self._slot = (self._slot + 1) % self.window_ticks
 
     def update(self, condition: np.ndarray) -> np.ndarray:
-        """Return the channels whose condition has held for at least ``ticks`` ticks, including now."""
-        np.add(self._count, self._one, out=self._count)
-        np.multiply(self._count, condition, out=self._count)  # zero where the condition fails
-        self._counting = True
-        return np.greater_equal(self._count, self._ticks, out=self._held)
+        """Channels whose condition holds now and on at least ``ticks`` ticks of the window."""
+        self._push(condition)
+        # After window − 1 clean ticks the only condition left is in the slot the next push clears.
+        self._pending = self.window_ticks - 1
+        np.greater_equal(self._count, self._ticks, out=self._held)
+        return np.logical_and(self._held, condition, out=self._held)
+
+    def clear(self) -> None:
+        """A tick on which the condition held nowhere (O(1) once the window holds no condition)."""
+        if self._pending:
+            self._push(None)
+            self._pending -= 1
 
     def reset(self) -> None:
-        """All counts to 0: the tick on which the condition held nowhere (O(1) when already 0)."""
-        if self._counting:
-            self._count[:] = 0
-            self._counting = False
+        """Forget the window, as a new instance."""
+        self._ring[:] = 0.0
+        self._count[:] = 0.0
+        self._slot = 0
+        self._pending = 0
 
 
 class Exceedance:
-    """|x_i| above a per-channel limit for ``ticks`` consecutive ticks; NaN counts as above.
+    """|x_i| above a per-channel limit, persistent over the window; NaN counts as above.
 
-    The nominal tick (every channel within its limit) costs three array operations and no
-    persistence update, which is what keeps the supervisor's every-tick path cheap.
+    The nominal tick (every channel within its limit) costs three array operations and, once the
+    window holds no exceedance, no persistence work: what keeps the supervisor's every-tick path cheap.
     """
 
     def __init__(self, owner: str, field: str, limits: object, ticks: int) -> None:
@@ -100,13 +129,14 @@ class Exceedance:
         self._within = np.zeros(self.limits.size, dtype=bool)
 
     def update(self, values: np.ndarray) -> np.ndarray | None:
-        """Channels above their limit for the persistence, or None when no channel is above it now."""
+        """Channels tripped this tick (persistent or non-finite), or None when no channel is above now."""
         np.abs(values, out=self.magnitude)
         within = np.less_equal(self.magnitude, self.limits, out=self._within)  # NaN is never within
         if np.count_nonzero(within) == within.size:
-            self.persistence.reset()
+            self.persistence.clear()
             return None
-        return self.persistence.update(~within)
+        held = self.persistence.update(~within)
+        return held | ~np.isfinite(self.magnitude)
 
     def reset(self) -> None:
         self.persistence.reset()

@@ -11,12 +11,17 @@ regulator looks only at the base velocity and never at what the hands do.
 from __future__ import annotations
 
 import math
+import numbers
 from typing import NamedTuple
 
 from roboassist_vla.safety.command import ZERO_BASE, BaseVelocity
 from roboassist_vla.safety.config import NavigationConfig
-from roboassist_vla.safety.exceptions import InvalidCommandError
-from roboassist_vla.safety.velocity_scaling import VelocityScaling, make_velocity_scaling
+from roboassist_vla.safety.exceptions import InvalidCommandError, InvalidConfigError, InvalidSignalError
+from roboassist_vla.safety.velocity_scaling import (
+    SpeedSeparationScaling,
+    VelocityScaling,
+    make_velocity_scaling,
+)
 
 # Relative tolerance on the speed limit, so a command computed as exactly v_max passes.
 _SPEED_TOLERANCE = 1e-9
@@ -34,12 +39,45 @@ class NavigationDecision(NamedTuple):
     reason: str
 
 
+def clearance_value(clearance_m: object) -> float:
+    """``clearance_m`` as a float (m): a real number, finite or NaN (unknown); else the safety error.
+
+    ±inf is refused: no protected region yields it (the region is non-empty), so it is a wiring bug,
+    and +inf would grant full speed. A bool or a non-number is refused rather than coerced.
+    """
+    if type(clearance_m) is not float:
+        if isinstance(clearance_m, bool) or not isinstance(clearance_m, numbers.Real):
+            raise InvalidSignalError(
+                "clearance_m", f"expected a float (m), got {type(clearance_m).__name__} {clearance_m!r}"
+            )
+        clearance_m = float(clearance_m)
+    if math.isinf(clearance_m):
+        raise InvalidSignalError("clearance_m", f"expected a finite float (m) or NaN, got {clearance_m}")
+    return clearance_m
+
+
 class NavigationRegulator:
     """Scales nominal base velocity commands by α(d) of the configured family."""
 
     def __init__(self, scaling: VelocityScaling, max_speed_mps: float) -> None:
+        # The same rules as NavigationConfig, so a hand-built regulator is no weaker than from_config's.
+        if not isinstance(scaling, VelocityScaling):
+            raise InvalidConfigError("NavigationRegulator", "scaling", scaling, "a VelocityScaling")
+        ok = (
+            isinstance(max_speed_mps, (int, float))
+            and not isinstance(max_speed_mps, bool)
+            and math.isfinite(max_speed_mps)
+            and max_speed_mps > 0
+        )
+        if not ok:
+            raise InvalidConfigError("NavigationRegulator", "max_speed_mps", max_speed_mps, "> 0 and finite")
+        if isinstance(scaling, SpeedSeparationScaling) and not max_speed_mps <= scaling.v_max:
+            # SSM's α = 1 certifies speeds up to its own v_max only.
+            raise InvalidConfigError(
+                "NavigationRegulator", "max_speed_mps", max_speed_mps, f"<= the SSM v_max ({scaling.v_max})"
+            )
         self.scaling = scaling
-        self.max_speed_mps = max_speed_mps
+        self.max_speed_mps = float(max_speed_mps)
 
     @classmethod
     def from_config(cls, cfg: NavigationConfig) -> NavigationRegulator:
@@ -50,8 +88,10 @@ class NavigationRegulator:
 
         Raises :class:`InvalidCommandError` when ‖(vx, vy)‖ exceeds ``max_speed_mps``: α = 1 certifies
         only speeds up to that limit, so a faster nominal command is a bug upstream, not a case to
-        clip quietly.
+        clip quietly. Raises :class:`InvalidSignalError` for a clearance that is not a finite float
+        or NaN (:func:`clearance_value`).
         """
+        clearance_m = clearance_value(clearance_m)
         if v_nom.planar_speed > self.max_speed_mps * (1.0 + _SPEED_TOLERANCE):
             raise InvalidCommandError(
                 "base",

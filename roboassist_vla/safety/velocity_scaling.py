@@ -6,7 +6,9 @@ Every family satisfies, for clearance d in metres (d > 0 outside Ω_op):
 * α is monotone non-decreasing in d and α(d) ∈ [0, 1];
 * α(d) = 1 for d ≥ :meth:`VelocityScaling.full_speed_distance`.
 
-The base class enforces the first rule once, so a family only defines α on d > 0.
+The base class enforces the first and the last rule once, so a family only defines α on
+0 < d < d_full: the last holds exactly, where a family's formula evaluated at d_full may round to
+one float step below 1 (the SSM inverse's square root does).
 """
 
 from __future__ import annotations
@@ -20,15 +22,20 @@ from roboassist_vla.safety.config import NavigationConfig
 class VelocityScaling(ABC):
     """α(d): the fraction of the nominal locomotion command allowed at clearance d (m)."""
 
+    _full_speed_m: float
+    """:meth:`full_speed_distance`, cached by the family's constructor (α runs every tick)."""
+
     def __call__(self, d: float) -> float:
         # Written as ``not d > 0`` so that NaN also gives 0.
         if not d > 0.0:
             return 0.0
+        if d >= self._full_speed_m:
+            return 1.0
         return self._alpha_outside(d)
 
     @abstractmethod
     def _alpha_outside(self, d: float) -> float:
-        """α for d > 0; must be monotone non-decreasing with values in [0, 1]."""
+        """α for 0 < d < full_speed_distance(); must be monotone non-decreasing with values in [0, 1]."""
 
     @abstractmethod
     def full_speed_distance(self) -> float:
@@ -48,6 +55,7 @@ class LinearRampScaling(VelocityScaling):
         cfg = NavigationConfig(scaling="linear", d_stop_m=d_stop_m, d_slow_m=d_slow_m)
         self.d_stop_m = cfg.d_stop_m
         self.d_slow_m = cfg.d_slow_m
+        self._full_speed_m = self.full_speed_distance()
 
     def _alpha_outside(self, d: float) -> float:
         return min(max((d - self.d_stop_m) / (self.d_slow_m - self.d_stop_m), 0.0), 1.0)
@@ -104,6 +112,7 @@ class SpeedSeparationScaling(VelocityScaling):
         )
         self.v_max = cfg.max_speed_mps
         self._b = self.t_r + self.v_h / self.a
+        self._full_speed_m = self.full_speed_distance()
 
     def protective_distance(self, v: float) -> float:
         """S_p(v) (m) for robot speed v (m/s)."""

@@ -40,10 +40,12 @@ def test_force_threshold_and_persistence(value: float, ticks: int, expected_last
         assert flags.index(True) == P - 1
 
 
-def test_force_persistence_resets_on_a_dip() -> None:
+def test_force_persistence_counts_over_the_window() -> None:
+    # P = 3: the condition now and on 3 of the last 5 ticks; a dip does not restart the count.
     over, dip = np.array([LIMIT + 1.0, 0.0]), np.array([LIMIT, 0.0])
-    assert _run(_force(), [over, over, dip, over, over]) == [False] * 5
-    assert _run(_force(), [over, over, dip, over, over, over])[-1] is True
+    assert _run(_force(), [over, over, dip, over]) == [False, False, False, True]
+    assert _run(_force(), [over, dip, dip, over, dip, dip, over]) == [False] * 7  # 2 of any 5
+    assert _run(_force(), [over, dip, over, dip, over]) == [False] * 4 + [True]  # every other tick
 
 
 @pytest.mark.parametrize(

@@ -45,14 +45,17 @@ def _above(x: float, limit: float) -> bool:
 def reference_exceedance(
     sequence: list[list[float]], limits: tuple[float, ...], ticks: int, transient: tuple[float, ...] | None
 ) -> list[list[int]]:
-    """Offenders per tick: above the limit for ``ticks`` consecutive ticks, or above the transient."""
-    counts = [0] * len(limits)
+    """Offenders per tick: above the limit now and on >= ``ticks`` of the last 2·ticks − 1 ticks,
+    non-finite now, or above the transient limit now."""
+    history: list[deque[bool]] = [deque(maxlen=2 * ticks - 1) for _ in limits]
     out = []
     for values in sequence:
         offenders = []
         for i, x in enumerate(values):
-            counts[i] = counts[i] + 1 if _above(x, limits[i]) else 0
-            if counts[i] >= ticks or (transient is not None and _above(x, transient[i])):
+            above = _above(x, limits[i])
+            history[i].append(above)
+            persistent = above and sum(history[i]) >= ticks
+            if persistent or not math.isfinite(x) or (transient is not None and _above(x, transient[i])):
                 offenders.append(i)
         out.append(offenders)
     return out

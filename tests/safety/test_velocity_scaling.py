@@ -60,8 +60,10 @@ def test_alpha_zero_at_or_inside_boundary(scaling: VelocityScaling, d: float) ->
 @given(scalings(), st.floats(0.0, 100.0))
 def test_alpha_one_far_away(scaling: VelocityScaling, extra: float) -> None:
     d_full = scaling.full_speed_distance()
-    # A relative margin of 1e-9 absorbs the rounding of the square root in the SSM inverse.
-    assert scaling(d_full * (1 + 1e-9) + 1e-9 + extra) == 1.0
+    assert scaling(d_full) == 1.0  # exactly, at the full-speed distance itself
+    assert scaling(d_full + extra) == 1.0
+    assert scaling(math.inf) == 1.0
+    assert scaling(math.nextafter(d_full, 0.0)) <= 1.0
 
 
 def test_linear_ramp_values() -> None:
