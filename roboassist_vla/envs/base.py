@@ -15,7 +15,8 @@ per control period.
 Action (units and order: :mod:`roboassist_vla.envs.layout`): arm joint position targets (rad),
 tracked by a numpy PD on the stock torque motors (:mod:`roboassist_vla.control.joint_pd`), and hand
 actuator position targets (rad) for the Inspire hands' own servos. Joints outside the action (legs,
-waist, the other arm) hold the ready pose. Out-of-range actions are clipped to the action space.
+waist, the other arm) hold the ready pose. An action of the wrong size or with a non-finite entry is
+refused (``ConfigError``); out-of-range values are clipped to the action space.
 
 Observation (LeRobot's gym convention, as in its MuJoCo benchmarks): ``{"pixels": {camera: uint8
 (H, W, 3)}, "agent_pos": float32 (state_dim,)}``; lerobot's ``preprocess_observation`` turns them
@@ -252,10 +253,7 @@ class RoboAssistEnv(gym.Env):
         return self._observation(), self._info()
 
     def step(self, action: np.ndarray):
-        action = np.clip(np.asarray(action, dtype=np.float64).reshape(-1), self.action_space.low,
-                         self.action_space.high)  # fmt: skip
-        if action.shape != self.action_space.shape:
-            raise ConfigError("action", action.shape, f"shape {self.action_space.shape}")
+        action = np.clip(self._checked_action(action), self.action_space.low, self.action_space.high)
         self._apply_action(action)
         self.surgeon.apply(self.data, self._script.pose_at(self.time + self.control_dt))
         self._simulate(self.n_substeps)
@@ -263,6 +261,26 @@ class RoboAssistEnv(gym.Env):
         info = self._info()
         success = bool(info["is_success"])
         return self._observation(), float(success), success, False, info
+
+    def _checked_action(self, action: object) -> np.ndarray:
+        """``action`` as a flat float64 vector of the layout's size, or ConfigError naming what is wrong.
+
+        Checked before anything else touches it: a clip would broadcast a one-element action over the
+        whole space, and a NaN target would reach the PD loop and blow up the physics.
+        """
+        names = self.layout.action_names()
+        try:
+            flat = np.asarray(action, dtype=np.float64).reshape(-1)
+        except (TypeError, ValueError):
+            raise ConfigError("action", action, f"{len(names)} numbers ({self.layout.arms} arms)") from None
+        if flat.size != len(names):
+            raise ConfigError(
+                "action.shape", np.shape(action), f"{len(names)} values ({names[0]} .. {names[-1]})"
+            )
+        bad = np.flatnonzero(~np.isfinite(flat))
+        if bad.size:
+            raise ConfigError(f"action[{bad[0]}] ({names[bad[0]]})", float(flat[bad[0]]), "a finite number")
+        return flat
 
     def _apply_action(self, action: np.ndarray) -> None:
         self._command = self.command(action)
