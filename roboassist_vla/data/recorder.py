@@ -6,8 +6,12 @@ episode since the dataset was opened, because an unclosed Parquet file has no fo
 recorder makes each saved episode durable before ``save_episode`` returns: it finalizes the
 dataset after the episode and reopens it (``LeRobotDataset.resume``) when the next frame arrives,
 so every episode lands in closed files of its own (~0.35 s per episode here). A recording
-interrupted by Ctrl-C, an exception or ``kill -9`` keeps all earlier episodes readable; the
-partial episode's temporary frames are removed when the dataset is next opened.
+interrupted by Ctrl-C, an exception or ``kill -9`` keeps all earlier episodes readable and
+byte-identical: when the dataset is next opened, the partial episode's temporary frames, its
+half-encoded videos (LeRobot's ``tmp*/`` folders in the dataset) and any episode file the metadata
+does not list are removed. The video encoder's worker processes die with the recording
+(:mod:`roboassist_vla.data.process_guard`), and each save ends by writing the per-file checksums
+(:mod:`roboassist_vla.data.manifest`) that ``roboassist dataset verify`` compares.
 
 Per-episode metadata (seed, object, source, success) goes to :mod:`roboassist_vla.data.episode_log`.
 """
@@ -24,6 +28,9 @@ from typing import Any
 from roboassist_vla.data.episode_log import EpisodeInfo, append_episode_info
 from roboassist_vla.data.exceptions import DatasetExistsError, FeatureMismatchError
 from roboassist_vla.data.features import Features, feature_mismatch
+from roboassist_vla.data.manifest import EPISODE_FILES, MANIFEST, write_manifest
+from roboassist_vla.data.process_guard import children_die_with_parent
+from roboassist_vla.data.verify import CorruptDatasetError, VerifyReport, referenced_files, verify_dataset
 
 # SVT-AV1 (LeRobot's default video encoder) prints its configuration to stderr for every episode.
 os.environ.setdefault("SVT_LOG", "1")
@@ -43,6 +50,7 @@ class DatasetRecorder:
     Raises:
         DatasetExistsError: ``root`` exists and ``resume`` is False.
         FeatureMismatchError: resuming a dataset with other features (names the first one).
+        CorruptDatasetError: resuming a dataset that ``roboassist dataset verify`` finds damaged.
     """
 
     def __init__(
@@ -62,10 +70,10 @@ class DatasetRecorder:
         self._frames_in_episode = 0
         if self.root.exists() and not resume:
             raise DatasetExistsError(self.root)
+        children_die_with_parent()
         if self.root.exists():
             self._check_features(features)
-            # Frames of an episode that was interrupted before it was saved; never part of the data.
-            shutil.rmtree(self.root / "images", ignore_errors=True)
+            self._remove_partial_episode()
             self._dataset = None  # reopened lazily, on the first frame
         else:
             self.root.parent.mkdir(parents=True, exist_ok=True)
@@ -88,6 +96,24 @@ class DatasetRecorder:
         mismatch = feature_mismatch(features, existing)
         if mismatch is not None:
             raise FeatureMismatchError(self.root, mismatch)
+
+    def _remove_partial_episode(self) -> None:
+        """Delete what an interrupted save left: never part of the data, and in the way of a resume."""
+        root = self.root
+        shutil.rmtree(root / "images", ignore_errors=True)  # the unsaved episode's frames
+        for folder in root.glob("tmp*"):  # tempfile.mkdtemp(dir=root): a video being encoded
+            if folder.is_dir():
+                shutil.rmtree(folder, ignore_errors=True)
+        (root / MANIFEST).with_suffix(".json.tmp").unlink(missing_ok=True)
+        listed = referenced_files(root)  # None: unreadable metadata, so nothing is deleted
+        for prefix in EPISODE_FILES if listed is not None else ():
+            for path in sorted((root / prefix).rglob("*")):
+                if path.is_file() and path.relative_to(root).as_posix() not in listed:
+                    path.unlink()  # written by the save that was interrupted, listed by no episode
+        report = verify_dataset(root)
+        if report.corrupt:  # appending to a damaged dataset would bury the damage under new episodes
+            raise CorruptDatasetError(VerifyReport(root, problems=report.corrupt))
+        write_manifest(root)  # a kill between a save and its manifest leaves that episode unlisted
 
     def _writer(self) -> Any:
         if self._dataset is None:
@@ -114,6 +140,7 @@ class DatasetRecorder:
         self._dataset = None
         index = self.num_episodes
         append_episode_info(self.root, index, info)
+        write_manifest(self.root)
         self.num_episodes += 1
         self._frames_in_episode = 0
         return index

@@ -10,17 +10,15 @@ share a dataset (e.g. ``place`` with two held objects) append to it.
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-
-import draccus
 
 from roboassist_vla.data.collection import RecordingSummary, dataset_root, expert_class, record
 from roboassist_vla.data.exceptions import DataError
 from roboassist_vla.data.recipes import load_recipe
 from roboassist_vla.paths import outputs_root
+from roboassist_vla.scripts.checks import input_file, output_dir, parse_config
 from roboassist_vla.scripts.record import INTERRUPTED_EXIT, report
 
 
@@ -59,12 +57,10 @@ def build_corpus(cfg: BuildCorpusConfig) -> list[RecordingSummary]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    cfg = draccus.parse(BuildCorpusConfig, args=argv, prog="roboassist build-corpus")
-    try:
-        summaries = build_corpus(cfg)
-    except DataError as err:
-        print(f"roboassist build-corpus: error: {err}", file=sys.stderr)
-        return 1
+    cfg = parse_config(BuildCorpusConfig, argv, prog="roboassist build-corpus")
+    input_file("recipe", cfg.recipe)
+    output_dir("root", cfg.root)
+    summaries = build_corpus(cfg)
     for summary in summaries:
         status = report("build-corpus", summary)
         if status == INTERRUPTED_EXIT:

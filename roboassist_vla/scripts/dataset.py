@@ -1,10 +1,15 @@
-"""`roboassist dataset <summary|viz>`: inspect recorded LeRobot datasets.
+"""`roboassist dataset <summary|verify|viz>`: inspect recorded LeRobot datasets.
 
     roboassist dataset summary --root=outputs/datasets
+    roboassist dataset verify --root=outputs/datasets
     roboassist dataset viz --root=outputs/datasets --repo_id=roboassist/grasp_bottle --episode=0
 
-``summary`` prints, for every dataset under ``--root``: episodes, frames, disk size (total and per
-episode) and the success rate per source (from the episode metadata). ``viz`` writes one episode to a
+``verify`` checks every dataset under ``--root`` as :mod:`roboassist_vla.data.verify` describes (every
+Parquet read, episodes against the metadata, first and last frame of every video, the checksums the
+recorder wrote) and prints one line per dataset and per problem, naming the file and its episodes;
+exit status 1 when anything is wrong. ``summary`` runs the same checks, then prints, for every dataset:
+episodes, frames, disk size (total and per episode) and the success rate per source (from the episode
+metadata). ``viz`` checks its dataset the same way, then writes one episode to a
 Rerun ``.rrd`` file (headless; open it with ``rerun FILE``): the decoded camera streams under
 ``cameras/<name>``, the state per joint under ``robot/joints/<joint>/q`` (rad), the action per entry
 under ``action/<name>`` and the episode's metadata (task, seed, object, source, success) as a text
@@ -15,19 +20,26 @@ document under ``episode/metadata``. The stock viewer opens the same files:
 from __future__ import annotations
 
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
-import draccus
-
+from roboassist_vla.data.summary import find_datasets, format_table, summarize
+from roboassist_vla.data.verify import VerifyReport, require_whole, verify_dataset
+from roboassist_vla.errors import PathFieldError, UsageError
 from roboassist_vla.paths import outputs_root
-
-SUBCOMMANDS = ("summary", "viz")
+from roboassist_vla.scripts.checks import input_dir, output_file, parse_config
 
 
 @dataclass
 class SummaryConfig:
+    # collection root (or one dataset's folder)
+    root: Path = field(default_factory=lambda: outputs_root() / "datasets")
+
+
+@dataclass
+class VerifyConfig:
     # collection root (or one dataset's folder)
     root: Path = field(default_factory=lambda: outputs_root() / "datasets")
 
@@ -42,18 +54,41 @@ class VizConfig:
     output: Path | None = None
 
 
-def run_summary(cfg: SummaryConfig) -> int:
-    from roboassist_vla.data.summary import find_datasets, format_table, summarize
-
-    roots = find_datasets(cfg.root)
+def _datasets(root: Path) -> list[Path]:
+    input_dir("root", root)
+    roots = find_datasets(root)
     if not roots:
-        print(f"roboassist dataset summary: error: root={str(cfg.root)!r}: no LeRobot dataset under it",
-              file=sys.stderr)  # fmt: skip
-        return 1
+        raise PathFieldError("root", str(root), "a folder holding LeRobot datasets (none under it)")
+    return roots
+
+
+def _verified(root: Path, command: str) -> list[VerifyReport]:
+    """Verify every dataset under ``root``; each problem is printed as its own line on stderr."""
+    reports = [verify_dataset(r) for r in _datasets(root)]
+    for report in reports:
+        for problem in report.problems:
+            print(f"roboassist dataset {command}: error: {report.root}: {problem.line()}", file=sys.stderr)
+    return reports
+
+
+def run_verify(cfg: VerifyConfig) -> int:
+    reports = _verified(Path(cfg.root), "verify")
+    for report in reports:
+        print(report.line())
+    return 0 if all(r.ok for r in reports) else 1
+
+
+def run_summary(cfg: SummaryConfig) -> int:
     base = Path(cfg.root)
-    summaries = [summarize(r, None if r == base else str(r.relative_to(base))) for r in roots]
+    reports = _verified(base, "summary")
+    readable = [r.root for r in reports if r.ok]
+    summaries = [summarize(r, None if r == base else str(r.relative_to(base))) for r in readable]
     print(format_table(summaries))
-    return 0
+    damaged = [r for r in reports if not r.ok]
+    if damaged:
+        print(f"{len(damaged)} of {len(reports)} datasets damaged (left out of the table): "
+              f"{', '.join(str(r.root) for r in damaged)}")  # fmt: skip
+    return 1 if damaged else 0
 
 
 def write_episode_rrd(dataset_root: Path, repo_id: str, episode: int, output: Path) -> int:
@@ -97,35 +132,48 @@ def write_episode_rrd(dataset_root: Path, repo_id: str, episode: int, output: Pa
 
 def run_viz(cfg: VizConfig) -> int:
     default = outputs_root() / "viz" / f"{cfg.repo_id.replace('/', '_')}_episode_{cfg.episode}.rrd"
-    output = cfg.output or default
-    dataset_root = Path(cfg.root) / cfg.repo_id
+    output = output_file("output", cfg.output or default)
+    dataset_root = input_dir("root", cfg.root) / cfg.repo_id
     if not (dataset_root / "meta" / "info.json").is_file():
-        print(f"roboassist dataset viz: error: repo_id={cfg.repo_id!r}: no dataset at {dataset_root}",
-              file=sys.stderr)  # fmt: skip
-        return 1
+        raise PathFieldError("repo_id", cfg.repo_id, f"a dataset under the root (none at {dataset_root})")
+    require_whole(dataset_root)  # damaged data: one line naming the file, not a reader's traceback
     frames = write_episode_rrd(dataset_root, cfg.repo_id, cfg.episode, output)
     print(f"{cfg.repo_id} episode {cfg.episode}: {frames} frames -> {output} (open with: rerun {output})")
     return 0
 
 
-def usage() -> str:
-    lines = ["usage: roboassist dataset <summary|viz> [--flag=value ...]", ""]
-    for name, config in (("summary", SummaryConfig), ("viz", VizConfig)):
+Subcommands = Mapping[str, tuple[type, Callable[[Any], int]]]
+SUBCOMMANDS: Subcommands = {
+    "summary": (SummaryConfig, run_summary),
+    "verify": (VerifyConfig, run_verify),
+    "viz": (VizConfig, run_viz),
+}
+
+
+def usage(verb: str, subcommands: Subcommands) -> str:
+    lines = [f"usage: roboassist {verb} <{'|'.join(subcommands)}> [--flag=value ...]", ""]
+    for name, (config, _) in subcommands.items():
         flags = " ".join(f"--{f}=..." for f in config.__dataclass_fields__)
         lines.append(f"  {name:8s} {flags}")
     return "\n".join(lines)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
+def run_subcommand(verb: str, subcommands: Subcommands, argv: Sequence[str] | None) -> int:
+    """``roboassist <verb> <subcommand> [flags]``: usage on request (exit 0) or when the subcommand is
+    missing (stderr, exit 2); an unknown one is a :class:`UsageError`."""
     args = list(argv or [])
-    if not args or args[0] in ("-h", "--help", "help"):
-        print(usage())
+    if args and args[0] in ("-h", "--help", "help"):
+        print(usage(verb, subcommands))
         return 0
-    command, rest = args[0], args[1:]
-    if command == "summary":
-        return run_summary(draccus.parse(SummaryConfig, args=rest, prog="roboassist dataset summary"))
-    if command == "viz":
-        return run_viz(draccus.parse(VizConfig, args=rest, prog="roboassist dataset viz"))
-    print(f"roboassist dataset: unknown subcommand {command!r}; expected one of: {', '.join(SUBCOMMANDS)}",
-          file=sys.stderr)  # fmt: skip
-    return 2
+    if not args or args[0].startswith("-"):
+        print(usage(verb, subcommands), file=sys.stderr)
+        return 2
+    name, rest = args[0], args[1:]
+    if name not in subcommands:
+        raise UsageError(f"unknown subcommand {name!r}; expected one of: {', '.join(subcommands)}")
+    config, run = subcommands[name]
+    return run(parse_config(config, rest, prog=f"roboassist {verb} {name}"))
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    return run_subcommand("dataset", SUBCOMMANDS, argv)

@@ -5,9 +5,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import draccus
-
 from roboassist_vla.control.locomotion_assets import fetch_locomotion_policy
+from roboassist_vla.scripts.checks import parse_config
 from roboassist_vla.sim.assets import DEFAULT_MAX_FACES, fetch_g1_assets
 
 
@@ -18,7 +17,7 @@ class AssetsConfig:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    cfg = draccus.parse(AssetsConfig, args=argv, prog="roboassist assets")
+    cfg = parse_config(AssetsConfig, argv, prog="roboassist assets")
     fetch_g1_assets(force=cfg.force, max_faces=cfg.max_faces)
     fetch_locomotion_policy(force=cfg.force)
     return 0

@@ -7,8 +7,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from importlib import metadata
 
-import draccus
-
+from roboassist_vla.scripts.checks import parse_config
 from roboassist_vla.sim.assets import g1_dir
 
 PACKAGES = (
@@ -33,12 +32,13 @@ def package_versions() -> dict[str, str]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    cfg = draccus.parse(InfoConfig, args=argv, prog="roboassist info")
+    cfg = parse_config(InfoConfig, argv, prog="roboassist info")
     from roboassist_vla.sim import GL_BACKEND
     from roboassist_vla.sim.model_info import ModelSummary
     from roboassist_vla.sim.robot import G1Config
     from roboassist_vla.sim.stage import StageConfig, build_stage
 
+    G1Config(hand=cfg.hand)  # a bad hand fails here, before anything is printed
     print(f"python {platform.python_version()} ({platform.machine()})")
     for name, version in package_versions().items():
         print(f"{name:24s} {version}")

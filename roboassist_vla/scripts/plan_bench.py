@@ -20,12 +20,11 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
-import draccus
-
 from roboassist_vla.paths import outputs_root
 from roboassist_vla.planner.backends.config import BackendConfig
 from roboassist_vla.planner.backends.error_model import PlannerErrorModel
 from roboassist_vla.planner.latency_model import LLMLatencyModel
+from roboassist_vla.scripts.checks import output_dir, parse_config
 
 
 @dataclass
@@ -132,23 +131,11 @@ def run(cfg: PlanBenchConfig, command: str) -> str:
     return text
 
 
-def _root_cause(err: BaseException) -> BaseException:
-    while err.__cause__ is not None:
-        err = err.__cause__
-    return err
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     args = list(sys.argv[1:] if argv is None else argv)
-    try:
-        cfg = draccus.parse(PlanBenchConfig, args=args, prog="roboassist plan-bench")
-        text = run(cfg, " ".join(["roboassist plan-bench", *args]))
-    except (ValueError, draccus.utils.ParsingError) as err:
-        # A bad flag: one line naming the field. draccus names it in a DecodingError (a value of the
-        # wrong type) and wraps a config's own ValueError (a bad value) in a generic ParsingError.
-        named = err if isinstance(err, draccus.utils.DecodingError) else _root_cause(err)
-        print(f"roboassist plan-bench: error: {str(named).strip().splitlines()[0]}", file=sys.stderr)
-        return 2
+    cfg = parse_config(PlanBenchConfig, args, prog="roboassist plan-bench")
+    output_dir("output_dir", cfg.output_dir)  # before the benchmark, not after its minutes
+    text = run(cfg, " ".join(["roboassist plan-bench", *args]))
     print(text)
     print(f"\nwrote {Path(cfg.output_dir) / 'report.md'}, plot.svg, results.json")
     return 0

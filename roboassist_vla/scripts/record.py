@@ -27,10 +27,8 @@ from __future__ import annotations
 import sys
 from collections.abc import Sequence
 
-import draccus
-
 from roboassist_vla.data.collection import RecordConfig, RecordingSummary, record
-from roboassist_vla.data.exceptions import DataError
+from roboassist_vla.scripts.checks import output_dir, parse_config
 
 INTERRUPTED_EXIT = 130
 
@@ -49,9 +47,6 @@ def report(command: str, summary: RecordingSummary) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    cfg = draccus.parse(RecordConfig, args=argv, prog="roboassist record")
-    try:
-        return report("record", record(cfg))
-    except DataError as err:
-        print(f"roboassist record: error: {err}", file=sys.stderr)
-        return 1
+    cfg = parse_config(RecordConfig, argv, prog="roboassist record")
+    output_dir("root", cfg.root)  # before any simulation: a bad root would fail at the first save
+    return report("record", record(cfg))

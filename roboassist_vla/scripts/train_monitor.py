@@ -18,10 +18,9 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-import draccus
-
 from roboassist_vla.perception.interaction_classifier.config import DEFAULT_WEIGHTS, TrainConfig
 from roboassist_vla.perception.interaction_classifier.dataset import FrameDatasetConfig
+from roboassist_vla.scripts.checks import output_dir, output_file, parse_config
 
 SPLITS = ("train", "val", "test")
 
@@ -52,7 +51,9 @@ def latency_ms(monitor, split, n: int = 200) -> dict[str, float]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    cfg = draccus.parse(TrainMonitorConfig, args=argv, prog="roboassist train-monitor")
+    cfg = parse_config(TrainMonitorConfig, argv, prog="roboassist train-monitor")
+    output_dir("dataset.output_dir", cfg.dataset.output_dir)
+    output_file("output", cfg.output)
     import torch
 
     import roboassist_vla.sim  # noqa: F401  (offscreen GL before mujoco renders the dataset)

@@ -12,8 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-import draccus
-
+from roboassist_vla.scripts.checks import output_dir, parse_config
 from roboassist_vla.sim.exceptions import ConfigError
 
 
@@ -30,7 +29,8 @@ class ViewsConfig:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    cfg = draccus.parse(ViewsConfig, args=argv, prog="roboassist views")
+    cfg = parse_config(ViewsConfig, argv, prog="roboassist views")
+    output_dir("output_dir", cfg.output_dir)
     import cv2
     import gymnasium as gym
     import numpy as np

@@ -9,24 +9,12 @@ recording (``roboassist demo``).
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Sequence
 
-import draccus
+from roboassist_vla.scripts.dataset import VizConfig, run_subcommand, run_viz
 
-from roboassist_vla.scripts.dataset import VizConfig, run_viz
-
-SUBCOMMANDS = ("dataset",)
+SUBCOMMANDS = {"dataset": (VizConfig, run_viz)}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = list(argv or [])
-    if not args or args[0] in ("-h", "--help", "help"):
-        flags = " ".join(f"--{f}=..." for f in VizConfig.__dataclass_fields__)
-        print(f"usage: roboassist viz dataset {flags}")
-        return 0
-    if args[0] != "dataset":
-        print(f"roboassist viz: unknown subcommand {args[0]!r}; expected one of: {', '.join(SUBCOMMANDS)}",
-              file=sys.stderr)  # fmt: skip
-        return 2
-    return run_viz(draccus.parse(VizConfig, args=args[1:], prog="roboassist viz dataset"))
+    return run_subcommand("viz", SUBCOMMANDS, argv)
