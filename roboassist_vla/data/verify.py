@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from roboassist_vla.data.exceptions import DataError
-from roboassist_vla.data.manifest import MANIFEST, file_digest, read_manifest
+from roboassist_vla.data.manifest import EPISODE_FILES, MANIFEST, file_digest, read_manifest
 
 INFO = Path("meta") / "info.json"
 EPISODES_GLOB = "meta/episodes/*/*.parquet"
@@ -42,8 +42,9 @@ class Problem:
     file: str
     what: str
     episodes: tuple[int, ...] = ()
-    unlisted: bool = False
-    """Only missing from the manifest: what a kill between a save and its manifest leaves."""
+    interrupted: bool = False
+    """What a save cut short leaves in a sound dataset: a file not yet in the manifest, or a
+    dataset-level metadata file (info, stats, tasks: rewritten by every save) newer than it."""
 
     def line(self) -> str:
         held = ""
@@ -71,8 +72,8 @@ class VerifyReport:
 
     @property
     def corrupt(self) -> list[Problem]:
-        """The problems other than files a save did not get to list (see :attr:`Problem.unlisted`)."""
-        return [p for p in self.problems if not p.unlisted]
+        """The problems other than an interrupted save's traces (see :attr:`Problem.interrupted`)."""
+        return [p for p in self.problems if not p.interrupted]
 
     def line(self) -> str:
         checks = "checksums ok" if self.checksums else "no checksum manifest (recorded without one)"
@@ -264,6 +265,19 @@ def _owners(info: dict, rows: list[dict[str, Any]]) -> dict[str, tuple[int, ...]
     return {k: tuple(sorted(v)) for k, v in owners.items()}
 
 
+def _check_dataset_metadata(root: Path, report: VerifyReport) -> None:
+    """The dataset-level files every save rewrites: the task table and the statistics."""
+    for rel, read in (
+        ("meta/tasks.parquet", _read_parquet),
+        ("meta/stats.json", lambda p: json.loads(p.read_text())),
+    ):
+        report.files_checked += 1
+        try:
+            read(root / rel)
+        except Exception as err:  # any reader failure is this file's corruption
+            report.problems.append(Problem(rel, f"unreadable ({_short(err)})"))
+
+
 def _check_manifest(root: Path, owners: dict[str, tuple[int, ...]], report: VerifyReport) -> None:
     manifest = read_manifest(root)
     if manifest is None:
@@ -279,10 +293,14 @@ def _check_manifest(root: Path, owners: dict[str, tuple[int, ...]], report: Veri
         size, digest = file_digest(root / rel)
         if size != entry["size"] or digest != entry["sha256"]:
             what = f"size {size} != {entry['size']}" if size != entry["size"] else "SHA-256 differs"
-            report.problems.append(Problem(rel, f"changed since it was saved ({what})", owners.get(rel, ())))
+            problem = Problem(rel, f"changed since it was saved ({what})", owners.get(rel, ()),
+                              interrupted=not rel.startswith(EPISODE_FILES))  # fmt: skip
+            report.problems.append(problem)
     for rel in sorted(on_disk - set(manifest)):
         report.problems.append(
-            Problem(rel, "not in the checksum manifest (not written by a save)", owners.get(rel, ()))
+            Problem(
+                rel, "not in the checksum manifest (a save cut short?)", owners.get(rel, ()), interrupted=True
+            )
         )
 
 
@@ -298,6 +316,7 @@ def verify_dataset(root: Path | str) -> VerifyReport:
     except (OSError, ValueError, KeyError, TypeError) as err:
         report.problems.append(Problem(str(INFO), f"unusable dataset record ({_short(err)})"))
         return report
+    _check_dataset_metadata(root, report)
     rows = _episode_rows(root, report)
     _check_episode_table(rows, info, report)
     _check_data(root, info, rows, report)

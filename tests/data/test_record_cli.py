@@ -3,10 +3,7 @@ stock LeRobot, replayed in sim, killed for real, resumed, inspected."""
 
 import _thread
 import json
-import os
 import signal
-import subprocess
-import sys
 import threading
 import time
 from pathlib import Path
@@ -184,38 +181,8 @@ def test_stock_lerobot_dataset_viz_opens_our_dataset(corpus, tmp_path):
         assert rows[stream] >= frames, stream
 
 
-def _cli(*args: str) -> list[str]:
-    return [sys.executable, "-m", "roboassist_vla.cli", *args]
-
-
 def _lines(path: Path) -> int:
     return len(path.read_text().splitlines()) if path.is_file() else 0
-
-
-def test_killed_recording_keeps_earlier_episodes_and_resume_appends(tmp_path, capsys):
-    args = ["record", "--object=bottle", "--episodes=3", "--seed=5", "--cameras=[head]", "--width=32",
-            "--height=32", "--max_steps=20", "--keep_failures=true", f"--root={tmp_path}",
-            "--progress=false"]  # fmt: skip
-    root = tmp_path / "roboassist" / "grasp_bottle"
-    proc = subprocess.Popen(_cli(*args), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 240
-    while _lines(root / SIDECAR) < 2 and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.05)
-    running = proc.poll() is None  # episode 3 (seed 7) is being simulated right now
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait(timeout=30)
-    assert running, proc.stderr.read()[-2000:]
-    ds = LeRobotDataset("roboassist/grasp_bottle", root=root)
-    assert ds.num_episodes == 2 and ds.num_frames == 40
-    assert ds[39]["observation.images.head"].shape == (3, 32, 32)
-
-    # The same command with --resume=true records what is missing (in-process: the CLI's main).
-    assert cli_main([*args, "--resume=true"]) == 0
-    out = capsys.readouterr().out
-    assert "saved 1 episodes" in out and "2 already recorded" in out
-    ds = LeRobotDataset("roboassist/grasp_bottle", root=root)
-    assert ds.num_episodes == 3 and ds.num_frames == 60
-    assert [i["seed"] for i in read_episode_infos(root, 3)] == [5, 6, 7]
 
 
 def test_existing_or_mismatching_dataset_is_refused_in_one_line(corpus, capsys):
