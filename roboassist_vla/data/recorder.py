@@ -28,7 +28,7 @@ from typing import Any
 from roboassist_vla.data.episode_log import EpisodeInfo, append_episode_info
 from roboassist_vla.data.exceptions import DatasetExistsError, FeatureMismatchError
 from roboassist_vla.data.features import Features, feature_mismatch
-from roboassist_vla.data.manifest import EPISODE_FILES, MANIFEST, write_manifest
+from roboassist_vla.data.manifest import EPISODE_FILES, MANIFEST, read_manifest, write_manifest
 from roboassist_vla.data.process_guard import children_die_with_parent
 from roboassist_vla.data.verify import CorruptDatasetError, VerifyReport, referenced_files, verify_dataset
 
@@ -98,21 +98,25 @@ class DatasetRecorder:
             raise FeatureMismatchError(self.root, mismatch)
 
     def _remove_partial_episode(self) -> None:
-        """Delete what an interrupted save left: never part of the data, and in the way of a resume."""
+        """Delete what an interrupted save left: never part of the data, and in the way of a resume.
+
+        Checked first: on a damaged dataset nothing is deleted and the resume is refused, and an
+        episode file is deleted only when neither the metadata nor the manifest lists it.
+        """
         root = self.root
         shutil.rmtree(root / "images", ignore_errors=True)  # the unsaved episode's frames
         for folder in root.glob("tmp*"):  # tempfile.mkdtemp(dir=root): a video being encoded
             if folder.is_dir():
                 shutil.rmtree(folder, ignore_errors=True)
         (root / MANIFEST).with_suffix(".json.tmp").unlink(missing_ok=True)
-        listed = referenced_files(root)  # None: unreadable metadata, so nothing is deleted
-        for prefix in EPISODE_FILES if listed is not None else ():
-            for path in sorted((root / prefix).rglob("*")):
-                if path.is_file() and path.relative_to(root).as_posix() not in listed:
-                    path.unlink()  # written by the save that was interrupted, listed by no episode
         report = verify_dataset(root)
         if report.corrupt:  # appending to a damaged dataset would bury the damage under new episodes
             raise CorruptDatasetError(VerifyReport(root, problems=report.corrupt))
+        listed = (referenced_files(root) or set()) | set(read_manifest(root) or {})
+        for prefix in EPISODE_FILES:
+            for path in sorted((root / prefix).rglob("*")):
+                if path.is_file() and path.relative_to(root).as_posix() not in listed:
+                    path.unlink()  # written by the save that was interrupted, listed by no episode
         write_manifest(root)  # a kill between a save and its manifest leaves that episode unlisted
 
     def _writer(self) -> Any:

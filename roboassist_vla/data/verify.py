@@ -27,10 +27,12 @@ from pathlib import Path
 from typing import Any
 
 from roboassist_vla.data.exceptions import DataError
-from roboassist_vla.data.manifest import EPISODE_FILES, MANIFEST, file_digest, read_manifest
+from roboassist_vla.data.manifest import MANIFEST, file_digest, read_manifest
 
 INFO = Path("meta") / "info.json"
 EPISODES_GLOB = "meta/episodes/*/*.parquet"
+# Dataset-level files a save rewrites before its episode's own: newer than the manifest after a kill.
+REWRITTEN_FIRST = ("meta/tasks.parquet",)
 # Seconds a decoded frame's time may differ from the asked-for time (half a frame at 30 fps).
 FRAME_TOLERANCE_S = 1.0 / 60.0
 
@@ -43,8 +45,8 @@ class Problem:
     what: str
     episodes: tuple[int, ...] = ()
     interrupted: bool = False
-    """What a save cut short leaves in a sound dataset: a file not yet in the manifest, or a
-    dataset-level metadata file (info, stats, tasks: rewritten by every save) newer than it."""
+    """What a save cut short leaves in a sound dataset: a file not yet in the manifest, or the task
+    table, which a save rewrites before anything else (and which is checked to read)."""
 
     def line(self) -> str:
         held = ""
@@ -206,6 +208,7 @@ def _decode_at(container: Any, stream: Any, timestamp: float) -> bool:
 
 def _check_videos(root: Path, info: dict, rows: list[dict[str, Any]], report: VerifyReport) -> None:
     import av
+    import av.logging
 
     fps = float(info.get("fps", 30))
     keys = [k for k, f in info.get("features", {}).items() if f.get("dtype") == "video"]
@@ -222,6 +225,20 @@ def _check_videos(root: Path, info: dict, rows: list[dict[str, Any]], report: Ve
             first = float(r[f"videos/{key}/from_timestamp"])
             last = first + (int(r["length"]) - 1) / fps
             wanted[rel].append((int(r["episode_index"]), first, last))
+    previous = av.logging.get_level()
+    # A damaged video makes the decoders log to stderr: the problem line below is the report.
+    av.logging.set_level(av.logging.PANIC)
+    try:
+        _decode_videos(root, wanted, report)
+    finally:
+        av.logging.set_level(previous)
+
+
+def _decode_videos(
+    root: Path, wanted: dict[str, list[tuple[int, float, float]]], report: VerifyReport
+) -> None:
+    import av
+
     for rel, episodes in sorted(wanted.items()):
         report.files_checked += 1
         held = tuple(sorted(e for e, _, _ in episodes))
@@ -294,7 +311,7 @@ def _check_manifest(root: Path, owners: dict[str, tuple[int, ...]], report: Veri
         if size != entry["size"] or digest != entry["sha256"]:
             what = f"size {size} != {entry['size']}" if size != entry["size"] else "SHA-256 differs"
             problem = Problem(rel, f"changed since it was saved ({what})", owners.get(rel, ()),
-                              interrupted=not rel.startswith(EPISODE_FILES))  # fmt: skip
+                              interrupted=rel in REWRITTEN_FIRST)  # fmt: skip
             report.problems.append(problem)
     for rel in sorted(on_disk - set(manifest)):
         report.problems.append(

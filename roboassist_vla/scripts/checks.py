@@ -16,7 +16,7 @@ from pathlib import Path
 import draccus
 import yaml
 
-from roboassist_vla.errors import ConfigFileError, PathFieldError, UsageError
+from roboassist_vla.errors import ConfigFileError, PathFieldError, UsageError, is_project_error
 
 CONFIG_FLAG = "config_path"
 # Flags whose value is a path by the project's naming convention (the last part of a dotted name).
@@ -49,6 +49,9 @@ def check_command_line(args: Sequence[str]) -> None:
     """What every verb refuses before it parses: empty path flags, a bad ``--config_path`` file,
     an ``--output_dir`` that cannot be written."""
     for name, value in flag_values(args):
+        if value.startswith("--"):
+            # argparse reads a value starting with "--" as the next option (draccus then fails inside).
+            raise UsageError(f"--{name}={value}: a value cannot start with '--'")
         if is_path_flag(name) and not value.strip():
             # draccus reads "" as Path(".") and the verb would silently use the current folder.
             raise PathFieldError(name, value, "a path (an empty value would mean the current folder)")
@@ -90,6 +93,11 @@ def parse_config[T](config_class: type[T], args: Sequence[str] | None, prog: str
         if isinstance(err, draccus.utils.ParsingError):
             raise
         raise UsageError(str(err).strip().splitlines()[0]) from None
+    except (AttributeError, TypeError, ValueError, yaml.YAMLError) as err:
+        if is_project_error(err):
+            raise  # a config's own validation: its message names the field
+        # The parser itself failed on a value it did not expect: still the command line's fault.
+        raise UsageError(f"cannot parse the flags {' '.join(args)!r} ({type(err).__name__}: {err})") from None
 
 
 def _nearest_existing(path: Path) -> Path:
