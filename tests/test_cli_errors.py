@@ -74,6 +74,12 @@ def test_unknown_flag_is_a_usage_error_without_usage_text(capsys):
     assert "unrecognized arguments: --nope=1" in _one_line(capsys, "roboassist record")
 
 
+def test_value_the_parser_cannot_take_is_a_usage_error(capsys):
+    # argparse reads "--" as the next option; draccus used to fail inside with an AttributeError.
+    assert cli_main(["views", "--seed=--"]) == 2
+    assert "--seed=--: a value cannot start with '--'" in _one_line(capsys, "roboassist views")
+
+
 def test_dataset_without_subcommand_is_a_usage_error(capsys):
     assert cli_main(["dataset"]) == 2
     err = capsys.readouterr().err
