@@ -38,6 +38,7 @@ import draccus
 import psutil
 
 from roboassist_vla.cli import main as cli_main
+from roboassist_vla.data.manifest import MANIFEST
 from roboassist_vla.data.verify import verify_dataset
 
 REPO = "roboassist/grasp_bottle"
@@ -137,7 +138,10 @@ def _corrupt(rng: random.Random, root: Path) -> str:
     files = sorted(p for p in root.rglob("*") if p.is_file())
     path = rng.choice(files)
     data = path.read_bytes()
-    how = rng.choice(["truncate", "flip", "random", "delete", "append"] if data else ["delete", "append"])
+    hows = ["truncate", "flip", "random", "delete", "append"] if data else ["delete", "append"]
+    if path.name == MANIFEST.name:  # without a manifest a dataset is one recorded before checksums: valid
+        hows.remove("delete")
+    how = rng.choice(hows)
     if how == "truncate":
         path.write_bytes(data[: rng.randrange(len(data))])
     elif how == "flip":  # XOR with a non-zero byte changes every byte of the span

@@ -37,6 +37,7 @@ def _one_line(capsys, prefix: str) -> str:
         (["dataset", "summary", "--root="], "root='': expected a path"),
         (["dataset", "summary", "--root=/proc/nope"], "root='/proc/nope': expected an existing folder"),
         (["build-corpus", "--recipe=/no/such.yaml"], "recipe='/no/such.yaml': expected an existing file"),
+        (["build-corpus", "--recipe=/bin/sh"], "recipe='/bin/sh': expected UTF-8 text"),
         (["views", "--output_dir=/proc/nope"], "output_dir='/proc/nope'"),
         (["train-monitor", "--output=/proc/nope/w.pt"], "output='/proc/nope'"),
     ],

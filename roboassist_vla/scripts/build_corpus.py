@@ -58,7 +58,7 @@ def build_corpus(cfg: BuildCorpusConfig) -> list[RecordingSummary]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     cfg = parse_config(BuildCorpusConfig, argv, prog="roboassist build-corpus")
-    input_file("recipe", cfg.recipe)
+    input_file("recipe", cfg.recipe, text=True)
     output_dir("root", cfg.root)
     summaries = build_corpus(cfg)
     for summary in summaries:

@@ -144,10 +144,17 @@ def input_dir(field: str, path: str | Path) -> Path:
     return path
 
 
-def input_file(field: str, path: str | Path) -> Path:
+def input_file(field: str, path: str | Path, text: bool = False) -> Path:
+    """``path`` as an existing readable file (``text``: UTF-8 text, as YAML recipes are)."""
     path = Path(path)
     if not path.is_file():
         raise PathFieldError(field, str(path), "an existing file" if not path.exists() else "a file")
-    if not os.access(path, os.R_OK):
-        raise PathFieldError(field, str(path), "a readable file")
+    try:
+        with path.open("rb") as f:
+            if text:
+                f.read().decode("utf-8")
+    except OSError as err:
+        raise PathFieldError(field, str(path), f"a readable file ({err.strerror})") from None
+    except UnicodeDecodeError as err:
+        raise PathFieldError(field, str(path), f"UTF-8 text (byte {err.start} is not)") from None
     return path
