@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
+from roboassist_vla.cli import main as cli_main
 from roboassist_vla.data.augmentation import (
     AugmentConfig,
     DemoAugmenter,
@@ -28,7 +29,6 @@ from roboassist_vla.data.source_demos import (
     reference_frame,
 )
 from roboassist_vla.envs.tasks import GraspEnv, PlaceEnv
-from roboassist_vla.scripts.record import main as record_main
 
 SOURCE_SEED, NEW_SEED, PER_SOURCE = 0, 100, 2
 # The bottle starts in a real closed grasp and is set down by opening the hand, so where it lands
@@ -125,7 +125,7 @@ def test_a_bad_source_root_is_a_one_line_error(datasets, tmp_path, capsys):
     assert not (tmp_path / "out").exists()
     argv = ["--skill=place", "--source=augmented", f"--augment.source_root={tmp_path / 'missing'}",
             f"--root={tmp_path / 'out'}"]  # fmt: skip
-    assert record_main(argv) == 1
+    assert cli_main(["record", *argv]) == 1  # the CLI turns the verb's error into one line
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and "augment.source_root=" in err, err
 
