@@ -33,7 +33,9 @@ def children_die_with_parent() -> None:
     """From now on, every child this process forks (and theirs) gets SIGKILL when its parent dies.
 
     Idempotent; a no-op outside Linux. Applies to ``fork``-started children (multiprocessing's and
-    concurrent.futures' default on Linux), and is inherited through ``exec``.
+    concurrent.futures' default on Linux), and is inherited through ``exec``. The kernel ties the
+    signal to the forking *thread*, so this suits processes that fork from their main thread, as the
+    recorder's LeRobot writer does; it is installed by the recorder, not for every verb.
     """
     if _state["installed"] or not sys.platform.startswith("linux"):
         return
