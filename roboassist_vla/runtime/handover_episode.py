@@ -32,11 +32,13 @@ from typing import Any
 
 import numpy as np
 
+from roboassist_vla.safety.config import SafetyConfig, SupervisorConfig
 from roboassist_vla.sim.cameras import GLOBAL_CAMERA, HEAD_CAMERA, RIGHT_WRIST_CAMERA
 from roboassist_vla.sim.exceptions import ConfigError
 from roboassist_vla.sim.rendering import RenderConfig
 
 MODE_CODE = {"paused": 0.0, "nominal": 1.0, "avoiding": 2.0}  # handover/l2/mode scalar in Rerun
+MONITORS = ("learned", "geometric")
 
 
 @dataclass
@@ -52,15 +54,19 @@ class HandoverEpisodeConfig:
     l2_rate_hz: float | None = None
     # The L2 backend that acts: "learned" (CNN on rendered frames) or "geometric" (privileged state).
     monitor: str = "learned"
-    # The expert's palm speed (m/s; its default is 0.25). Near the surgeon the geometric rules look
-    # 0.5 s ahead at the closing speed, so a fast approach is judged a risk on its own.
-    expert_speed_mps: float = 0.05
-    # The surgeon's flinch: displacement (m: towards the robot's hand, sideways, up), speed, how long
-    # the hand stays out (s) and how fast it goes back (m/s).
+    # The expert's palm speed (m/s), its own default: much slower, its phases time out before their
+    # goals are reached and the object is never let go (0.05 m/s: not delivered even with L2 off).
+    expert_speed_mps: float = 0.25
+    # The surgeon's hazard: displacement (m: towards the robot's hand, sideways, up), speed, how long
+    # the hand stays out (s) and how fast it goes back (m/s); `hazards.HAZARDS` names the kinds the
+    # benchmark draws (flinch, dart, sudden reach), this default is the flinch.
     dart: tuple[float, float, float] = (0.08, -0.10, 0.05)
     dart_speed_mps: float = 1.5
     dart_hold_s: float = 0.1
     return_speed_mps: float = 0.5
+    # When the hazard starts: None while the expert waits for the surgeon's hand (the demo), else
+    # this many seconds after the handover's first tick.
+    hazard_delay_s: float | None = None
     # Simulated-time budget; the episode ends earlier once the delivery held and the expert retracted.
     timeout_s: float = 20.0
     # One Rerun frame every this many control ticks, of these cameras, at this size.
@@ -78,8 +84,10 @@ class HandoverEpisodeConfig:
             raise ConfigError("handover.fps", self.fps, "a control rate in [1, 500] Hz")
         if self.log_every_ticks < 1:
             raise ConfigError("handover.log_every_ticks", self.log_every_ticks, "an integer >= 1")
-        if self.monitor not in ("learned", "geometric"):
-            raise ConfigError("handover.monitor", self.monitor, "'learned' or 'geometric'")
+        if self.monitor not in MONITORS:
+            raise ConfigError("handover.monitor", self.monitor, f"one of {MONITORS}")
+        if self.hazard_delay_s is not None and not self.hazard_delay_s >= 0.0:
+            raise ConfigError("handover.hazard_delay_s", self.hazard_delay_s, "None or >= 0 s")
         if len(self.dart) != 3 or not any(self.dart):
             raise ConfigError("handover.dart", self.dart, "a non-zero (towards, sideways, up) vector in m")
 
@@ -94,6 +102,7 @@ class HandoverReport:
     ticks: int
     delivered: bool  # the env's handover predicate held (object on the surgeon's hand, released, Ω_op kept)
     delivered_tick: int | None
+    held_at_end: bool  # the predicate still held on the last tick (the object stayed in the surgeon's hand)
     expert_phase: str  # where the expert's script was at the end
     dart_trigger_tick: int | None  # the last still tick before the flinch
     dart_end_tick: int | None  # the hand is back in the receiving pose
@@ -176,14 +185,18 @@ def run_handover_episode(cfg: HandoverEpisodeConfig, logger: Any = None) -> Hand
 
     wall = time.perf_counter()
     env = sc.FaultableHandoverEnv(cfg.object_class, obs_type="state", fps=cfg.fps)
-    learned = LearnedMonitor()
-    height, width, _ = learned.image_shape
-    source = CameraFrameSource(env.model, learned.cameras, width, height)
-    timed = _TimedFrames(source)
-    monitor = learned if cfg.monitor == "learned" else GeometricMonitor()
+    # The geometric monitor judges privileged state: no CNN to load and no frames to render for it.
+    learned = LearnedMonitor() if cfg.monitor == "learned" else None
+    source = timed = None
+    if learned is not None:
+        height, width, _ = learned.image_shape
+        source = CameraFrameSource(env.model, learned.cameras, width, height)
+        timed = _TimedFrames(source)
+    monitor = learned or GeometricMonitor()
     sup = SupervisedEnv(
-        env, monitor=monitor, frames=timed, l2_rate_hz=cfg.l2_rate_hz, reference=GeometricMonitor()
-    )
+        env, safety_at_rate(cfg.fps), monitor=monitor, frames=timed, l2_rate_hz=cfg.l2_rate_hz,
+        reference=GeometricMonitor(),
+    )  # fmt: skip
     expert = HandoverExpert(env, ReleaseTiming(speed=cfg.expert_speed_mps))
     log = _HandoverLog(logger, env.model, cfg)
     n_arm = len(env.layout.arm_joints())
@@ -198,7 +211,8 @@ def run_handover_episode(cfg: HandoverEpisodeConfig, logger: Any = None) -> Hand
             tick = sup.step(MotionCommand())
             obs, info = tick.observation, tick.info
         expert.reset(cfg.seed)
-        learned.reset()
+        if learned is not None:
+            learned.reset()
         sup.begin_handover()
         first_tick = round(env.time / dt)  # the env's tick clock at the handover's tick 0
         ticks, allowed, delivered_tick, trace, notes = [], False, None, None, []
@@ -213,7 +227,8 @@ def run_handover_episode(cfg: HandoverEpisodeConfig, logger: Any = None) -> Hand
                 command = MotionCommand(
                     handover_nominal=True
                 )  # the expert waits; L2 decides the arm's motion
-            if trace is None and expert.phase == "wait" and info.get("surgeon_phase") == "receiving":
+            due = expert.phase == "wait" if cfg.hazard_delay_s is None else k * dt >= cfg.hazard_delay_s
+            if trace is None and due and info.get("surgeon_phase") == "receiving":
                 now = round(env.time / dt)  # the fault's tick clock is the env's
                 trace = sc.dart_trace(
                     sup, now, now + math.ceil(3.0 / dt), cfg.dart, cfg.dart_speed_mps,
@@ -244,11 +259,25 @@ def run_handover_episode(cfg: HandoverEpisodeConfig, logger: Any = None) -> Hand
         env.faults = []
         report = _report(cfg, ticks, trace, first_tick, delivered_tick, expert.phase, timed, dt, wall)
         report.notes += notes + _interruption_causes(ticks)
+        if ticks and not report.held_at_end:
+            check = ticks[-1].info.get("check", {})
+            failed = [k for k, v in check.items() if (v is True if k == "omega_violation" else v is False)]
+            report.notes.append(f"- not held on the last tick: {', '.join(failed) or 'hold count'} failed")
         return report
     finally:
         log.close()
-        source.close()
+        if source is not None:
+            source.close()
         env.close()
+
+
+def safety_at_rate(fps: int) -> SafetyConfig:
+    """The safety layers' defaults with L3's oscillation window kept at its 0.5 s at ``fps`` (Hz):
+    the default counts 25 ticks, 0.5 s at 50 Hz but 0.83 s at the handover's 30 Hz, where the
+    expert's release roll and the shoulder's reversals then add up to a latch (e^O) with no fault."""
+    window = max(round(0.5 * fps), SupervisorConfig().oscillation_min_sign_changes + 1)
+    supervisor = SupervisorConfig(control_rate_hz=float(fps), oscillation_window_ticks=window)
+    return SafetyConfig(supervisor=supervisor)
 
 
 class _TimedFrames:
@@ -310,7 +339,7 @@ def _confusion(ticks: list[Any]) -> dict[str, int]:
 
 def _report(
     cfg: HandoverEpisodeConfig, ticks: list[Any], trace: Any, first_tick: int, delivered_tick: int | None,
-    phase: str, timed: _TimedFrames, dt: float, wall: float,
+    phase: str, timed: _TimedFrames | None, dt: float, wall: float,
 ) -> HandoverReport:  # fmt: skip
     from roboassist_vla.safety.arbiter import Layer
     from roboassist_vla.safety.handover_regulator import HandoverMode
@@ -343,13 +372,14 @@ def _report(
     held_back = sum(1 for t in ticks if any(i.layer is Layer.L2_INTERACTION for i in t.result.interventions))
     return HandoverReport(
         seed=cfg.seed, object_class=cfg.object_class, dt_s=dt, ticks=len(ticks),
-        delivered=delivered_tick is not None, delivered_tick=delivered_tick, expert_phase=phase,
+        delivered=delivered_tick is not None, delivered_tick=delivered_tick,
+        held_at_end=bool(ticks and ticks[-1].info.get("is_success")), expert_phase=phase,
         dart_trigger_tick=trigger, dart_end_tick=end, response_tick=response, resume_tick=resume,
         resume_streak=streak, interruptions=len(avoiding),
         interruptions_before_dart=sum(1 for k in avoiding if trigger is None or k < trigger),
         l2_intervention_ticks=held_back, backoff_m=float(backoff), learned_vs_geometric=_confusion(ticks),
         monitor_ms=(float(np.median(latency)), float(np.percentile(latency, 95))),
-        frames_ms=1e3 * timed.seconds / max(timed.calls, 1),
+        frames_ms=0.0 if timed is None else 1e3 * timed.seconds / max(timed.calls, 1),
         l3_latched_ticks=sum(1 for t in ticks if t.status.latched),
         sim_time_s=len(ticks) * dt, wall_time_s=time.perf_counter() - wall,
     )  # fmt: skip

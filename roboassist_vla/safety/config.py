@@ -15,6 +15,7 @@ import math
 from dataclasses import dataclass, field
 
 from roboassist_vla.safety.exceptions import InvalidConfigError
+from roboassist_vla.safety.separation_config import SpeedSeparationConfig
 
 SCALING_FAMILIES = ("linear", "ssm")
 
@@ -266,5 +267,5 @@ class SafetyConfig:
     navigation: NavigationConfig = field(default_factory=NavigationConfig)
     supervisor: SupervisorConfig = field(default_factory=SupervisorConfig)
     handover: HandoverConfig = field(default_factory=HandoverConfig)
-    geometric: GeometricMonitorConfig = field(default_factory=GeometricMonitorConfig)
+    geometric: SpeedSeparationConfig = field(default_factory=SpeedSeparationConfig)
     vlm: VLMMonitorConfig = field(default_factory=VLMMonitorConfig)

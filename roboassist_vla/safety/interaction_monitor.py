@@ -88,13 +88,21 @@ class Frames:
 
 
 class PartKind(Enum):
+    """What a body part is to L2.
+
+    ``SURGEON_RECEIVING``: the receiving hand and forearm, the handover's target (the robot hand may
+    touch it). ``SURGEON_HAND``: any other surgeon hand (protected like the body, but its fast motion
+    is a "sudden hand motion"). ``SURGEON_BODY``: everything else of the surgeon.
+    """
+
     SURGEON_BODY = "surgeon_body"
     SURGEON_HAND = "surgeon_hand"
+    SURGEON_RECEIVING = "surgeon_receiving"
     ROBOT_ARM = "robot_arm"
     ROBOT_HAND = "robot_hand"
 
 
-_SURGEON_KINDS = (PartKind.SURGEON_BODY, PartKind.SURGEON_HAND)
+_SURGEON_KINDS = (PartKind.SURGEON_BODY, PartKind.SURGEON_HAND, PartKind.SURGEON_RECEIVING)
 _ROBOT_KINDS = (PartKind.ROBOT_ARM, PartKind.ROBOT_HAND)
 
 

@@ -1,8 +1,8 @@
 """The demo's handover phase: scripted handover expert under L3 + L2, the surgeon's hand flinches once;
 Rerun recording under ``handover/`` at a small log render size.
 
-L2 here is the geometric monitor (deterministic, and no CNN per tick keeps the test short); the frames
-hook still renders the learned monitor's frames every tick. The demo runs the learned monitor on the
+L2 here is the geometric monitor (deterministic, and no CNN or frames per tick keep the test short). The
+demo runs the learned monitor on the
 same path (``HandoverEpisodeConfig.monitor``), ``tests/runtime/test_supervised_frames.py`` covers it in
 the loop."""
 

@@ -153,9 +153,10 @@ def test_handover_pauses_backs_off_and_resumes_after_k_fresh_safe_assessments(en
     assert [ticks[i].assessment.label for i in range(resume - K, resume + 1)] == [Label.RISK] + [
         Label.SAFE
     ] * K
-    # It backed off: the hand's distance to where the surgeon's hand settled grew while avoiding.
+    # It backed off: the hand's distance to where the surgeon's hand settled grew while avoiding (the
+    # risk lasts while the hand moves fast, ~5 ticks, then K safe ones: ~7 mm at 0.15 m/s).
     dist = record.distance_to_settled_palm()
-    assert dist[resume] - dist[avoiding[0]] > 0.008
+    assert dist[resume] - dist[avoiding[0]] > 0.005
     assert all(m is HandoverMode.NOMINAL for m in modes[resume:])
 
 
