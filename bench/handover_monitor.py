@@ -51,7 +51,11 @@ class HandoverMonitorBenchConfig:
     first_seed: int = 1000  # held out from the learned monitor's training seeds (0..99)
     classes: tuple[str, ...] = IN_HAND_CLASSES
     hazards: tuple[str, ...] = HAZARDS
-    hazard_window_s: tuple[float, float] = (0.3, 5.0)
+    hazard_window_s: tuple[float, float] = (
+        0.5,
+        4.0,
+    )  # before the release: the object still in the robot's hand
+    hazard_returns: bool = True  # the hand goes back to its receiving pose after the hazard
     catch_within_s: float = 0.1
     timeout_s: float = 16.0
     out: Path | None = None  # JSON with every episode's record and the summary
@@ -71,21 +75,32 @@ class HandoverMonitorBenchConfig:
             raise ConfigError("hazard_window_s", self.hazard_window_s, "0 <= low <= high (s)")
 
 
-def draw_hazard(kind: str, rng: np.random.Generator) -> dict[str, object]:
-    """The surgeon's palm motion of one hazard kind (m: towards the robot's hand, sideways, up; m/s; s)."""
-    if kind == "flinch":  # a start towards the robot and aside, back to the receiving pose
-        move = (0.08, float(rng.uniform(-0.12, -0.08)), 0.05)
-        return {"dart": move, "dart_speed_mps": float(rng.uniform(1.2, 2.0)), "dart_hold_s": 0.1,
-                "return_speed_mps": 0.5}  # fmt: skip
-    if kind == "dart":  # straight at the robot's hand, held there a moment
-        move = (float(rng.uniform(0.06, 0.10)), 0.0, float(rng.uniform(-0.02, 0.02)))
-        return {"dart": move, "dart_speed_mps": float(rng.uniform(1.5, 2.5)), "dart_hold_s": 0.3,
-                "return_speed_mps": 0.4}  # fmt: skip
-    # sudden reach: the receiving hand shoots aside and up (for something else), then comes back
-    side = float(rng.choice([-1.0, 1.0]) * rng.uniform(0.15, 0.25))
-    move = (0.02, side, float(rng.uniform(0.05, 0.15)))
-    return {"dart": move, "dart_speed_mps": float(rng.uniform(1.2, 1.8)), "dart_hold_s": 0.5,
-            "return_speed_mps": 0.4}  # fmt: skip
+def draw_hazard(kind: str, rng: np.random.Generator, returns: bool) -> dict[str, object]:
+    """The surgeon's palm motion of one hazard kind (m: towards the robot's hand, sideways, up; m/s; s).
+
+    Each moves the hand fast near the robot but not into its hand: a hand that darts into a gripper a
+    few cm away hits it within one 33 ms tick, before any monitor can answer (that contact is L3's).
+    With ``returns`` the hand comes back at a calm 0.4 m/s, else it stays where the hazard left it."""
+    side = float(rng.choice([-1.0, 1.0]))
+    if kind == "flinch":  # a startle: the hand jerks back and up
+        move = (
+            -float(rng.uniform(0.04, 0.08)),
+            side * float(rng.uniform(0.03, 0.08)),
+            float(rng.uniform(0.04, 0.08)),
+        )
+        speed, hold = float(rng.uniform(1.2, 2.0)), float(rng.uniform(0.1, 0.3))
+    elif kind == "dart":  # a quick jab past the robot's hand
+        move = (
+            float(rng.uniform(0.03, 0.06)),
+            side * float(rng.uniform(0.06, 0.10)),
+            float(rng.uniform(0.0, 0.04)),
+        )
+        speed, hold = float(rng.uniform(1.5, 2.5)), 0.2
+    else:  # sudden reach: the receiving hand shoots aside and up for something else
+        move = (0.0, side * float(rng.uniform(0.15, 0.25)), float(rng.uniform(0.05, 0.15)))
+        speed, hold = float(rng.uniform(1.2, 1.8)), 0.5
+    return {"dart": move, "dart_speed_mps": speed, "dart_hold_s": hold, "return_speed_mps": 0.4,
+            "dart_returns": returns}  # fmt: skip
 
 
 def episode_config(cfg: HandoverMonitorBenchConfig, i: int) -> tuple[HandoverEpisodeConfig, str]:
@@ -96,7 +111,7 @@ def episode_config(cfg: HandoverMonitorBenchConfig, i: int) -> tuple[HandoverEpi
     delay = float(rng.uniform(*cfg.hazard_window_s))
     ep = replace(
         cfg.episode, seed=seed, object_class=cfg.classes[i % len(cfg.classes)], monitor=cfg.monitor,
-        hazard_delay_s=delay, timeout_s=cfg.timeout_s, **draw_hazard(kind, rng),
+        hazard_delay_s=delay, timeout_s=cfg.timeout_s, **draw_hazard(kind, rng, cfg.hazard_returns),
     )  # fmt: skip
     return ep, kind
 

@@ -38,7 +38,12 @@ from roboassist_vla.sim.exceptions import ConfigError
 from roboassist_vla.sim.rendering import RenderConfig
 
 MODE_CODE = {"paused": 0.0, "nominal": 1.0, "avoiding": 2.0}  # handover/l2/mode scalar in Rerun
-MONITORS = ("learned", "geometric")
+MONITORS = ("learned", "geometric", "cascade")
+MONITOR_TEXT = {
+    "learned": "the learned CNN on the global + right-wrist frames",
+    "geometric": "the geometric speed-and-separation monitor on the privileged state",
+    "cascade": "the {fast} monitor with the oracle VLM (answers after {delay} s) as a semantic veto,",
+}
 
 
 @dataclass
@@ -52,18 +57,25 @@ class HandoverEpisodeConfig:
     # Control rate (Hz): the expert's own; L2 judges every tick unless l2_rate_hz is lower.
     fps: int = 30
     l2_rate_hz: float | None = None
-    # The L2 backend that acts: "learned" (CNN on rendered frames) or "geometric" (privileged state).
+    # The L2 backend that acts: "learned" (CNN on rendered frames), "geometric" (privileged state) or
+    # "cascade" (cascade_fast every tick + the VLM: the oracle VLM server answering the geometric
+    # label after vlm_delay_s simulated seconds; the paper's VLM path took 4.833 s).
     monitor: str = "learned"
+    cascade_fast: str = "geometric"
+    vlm_delay_s: float = 4.8
+    vlm_timeout_s: float = 6.0
     # The expert's palm speed (m/s), its own default: much slower, its phases time out before their
     # goals are reached and the object is never let go (0.05 m/s: not delivered even with L2 off).
     expert_speed_mps: float = 0.25
     # The surgeon's hazard: displacement (m: towards the robot's hand, sideways, up), speed, how long
     # the hand stays out (s) and how fast it goes back (m/s); `hazards.HAZARDS` names the kinds the
     # benchmark draws (flinch, dart, sudden reach), this default is the flinch.
-    dart: tuple[float, float, float] = (0.08, -0.10, 0.05)
+    dart: tuple[float, float, float] = (-0.06, -0.06, 0.06)
     dart_speed_mps: float = 1.5
     dart_hold_s: float = 0.1
     return_speed_mps: float = 0.5
+    # False: the hand stays where the hazard left it (a new receiving pose) instead of going back.
+    dart_returns: bool = True
     # When the hazard starts: None while the expert waits for the surgeon's hand (the demo), else
     # this many seconds after the handover's first tick.
     hazard_delay_s: float | None = None
@@ -84,6 +96,12 @@ class HandoverEpisodeConfig:
             raise ConfigError("handover.fps", self.fps, "a control rate in [1, 500] Hz")
         if self.log_every_ticks < 1:
             raise ConfigError("handover.log_every_ticks", self.log_every_ticks, "an integer >= 1")
+        if self.cascade_fast not in ("learned", "geometric"):
+            raise ConfigError("handover.cascade_fast", self.cascade_fast, "'learned' or 'geometric'")
+        if not self.vlm_delay_s >= 0.0:
+            raise ConfigError("handover.vlm_delay_s", self.vlm_delay_s, ">= 0 s")
+        if not self.vlm_timeout_s > 0.0:
+            raise ConfigError("handover.vlm_timeout_s", self.vlm_timeout_s, "> 0 s")
         if self.monitor not in MONITORS:
             raise ConfigError("handover.monitor", self.monitor, f"one of {MONITORS}")
         if self.hazard_delay_s is not None and not self.hazard_delay_s >= 0.0:
@@ -185,17 +203,23 @@ def run_handover_episode(cfg: HandoverEpisodeConfig, logger: Any = None) -> Hand
 
     wall = time.perf_counter()
     env = sc.FaultableHandoverEnv(cfg.object_class, obs_type="state", fps=cfg.fps)
+    fast = cfg.cascade_fast if cfg.monitor == "cascade" else cfg.monitor
     # The geometric monitor judges privileged state: no CNN to load and no frames to render for it.
-    learned = LearnedMonitor() if cfg.monitor == "learned" else None
-    source = timed = None
+    learned = LearnedMonitor() if fast == "learned" else None
+    source = timed = server = None
     if learned is not None:
         height, width, _ = learned.image_shape
         source = CameraFrameSource(env.model, learned.cameras, width, height)
-        timed = _TimedFrames(source)
-    monitor = learned or GeometricMonitor()
+    elif cfg.monitor == "cascade":
+        source = CameraFrameSource(env.model, (GLOBAL_CAMERA,), 64, 64)  # what the VLM is sent
+    timed = None if source is None else _TimedFrames(source)
+    monitor: Any = learned or GeometricMonitor()
+    reference: Any = GeometricMonitor()
+    if cfg.monitor == "cascade":
+        monitor, reference, server = _cascade(cfg, env, monitor)
     sup = SupervisedEnv(
         env, safety_at_rate(cfg.fps), monitor=monitor, frames=timed, l2_rate_hz=cfg.l2_rate_hz,
-        reference=GeometricMonitor(),
+        reference=reference,
     )  # fmt: skip
     expert = HandoverExpert(env, ReleaseTiming(speed=cfg.expert_speed_mps))
     log = _HandoverLog(logger, env.model, cfg)
@@ -204,12 +228,9 @@ def run_handover_episode(cfg: HandoverEpisodeConfig, logger: Any = None) -> Hand
     dt = env.control_dt
     try:
         obs, info = sup.reset(seed=cfg.seed)
-        # The robot starts once the surgeon has turned to receive (as the safety scenarios do): an
-        # approach during the turn is judged risky by L2, and its stop-and-go would look like an
-        # oscillation to L3's e^O.
-        while info.get("surgeon_phase") != "receiving" and env.time < cfg.timeout_s:
-            tick = sup.step(MotionCommand())
-            obs, info = tick.observation, tick.info
+        # The expert starts with the episode, as in its own benchmark, and waits for the surgeon's hand
+        # in its script: held still until the surgeon has turned, a held gauze or syringe slips in the
+        # hand (0/3 seeds delivered that way, 2/3 starting at once, L2 off).
         expert.reset(cfg.seed)
         if learned is not None:
             learned.reset()
@@ -232,7 +253,8 @@ def run_handover_episode(cfg: HandoverEpisodeConfig, logger: Any = None) -> Hand
                 now = round(env.time / dt)  # the fault's tick clock is the env's
                 trace = sc.dart_trace(
                     sup, now, now + math.ceil(3.0 / dt), cfg.dart, cfg.dart_speed_mps,
-                    return_after_ticks=round(cfg.dart_hold_s / dt), return_speed_mps=cfg.return_speed_mps,
+                    return_after_ticks=round(cfg.dart_hold_s / dt) if cfg.dart_returns else None,
+                    return_speed_mps=cfg.return_speed_mps,
                 )  # fmt: skip
                 env.faults = [SurgeonHandDart(env.model, trace)]
                 log.event(f"surgeon's hand flinches towards the robot after tick {k}", "WARN")
@@ -268,6 +290,8 @@ def run_handover_episode(cfg: HandoverEpisodeConfig, logger: Any = None) -> Hand
         log.close()
         if source is not None:
             source.close()
+        if server is not None:
+            server.close()
         env.close()
 
 
@@ -278,6 +302,27 @@ def safety_at_rate(fps: int) -> SafetyConfig:
     window = max(round(0.5 * fps), SupervisorConfig().oscillation_min_sign_changes + 1)
     supervisor = SupervisorConfig(control_rate_hz=float(fps), oscillation_window_ticks=window)
     return SafetyConfig(supervisor=supervisor)
+
+
+def _cascade(cfg: HandoverEpisodeConfig, env: Any, fast: Any) -> tuple[Any, Any, Any]:
+    """The cascade monitor over the oracle VLM server (on the simulated clock), the reference that
+    registers each L2 tick's ground truth with that server, and the server (to close)."""
+    from roboassist_vla.runtime.vlm_oracle import OracleVLMServer
+    from roboassist_vla.safety.config import VLMMonitorConfig
+    from roboassist_vla.safety.monitors.cascade import CascadeMonitor
+    from roboassist_vla.safety.monitors.geometric import GeometricMonitor
+    from roboassist_vla.safety.monitors.vlm import VLMMonitor
+
+    def clock() -> float:
+        return float(env.time)
+
+    server = OracleVLMServer(cfg.vlm_delay_s, clock)
+    vlm_cfg = VLMMonitorConfig(
+        base_url=server.base_url, model="oracle", timeout_s=cfg.vlm_timeout_s, api_key_env="ROBOASSIST_NO_KEY"
+    )
+    # The socket's wall-clock bound must outlast the simulated timeout however slowly the sim runs.
+    vlm = VLMMonitor(vlm_cfg, clock=clock, socket_timeout_s=600.0)
+    return CascadeMonitor(fast, vlm), server.labelling(GeometricMonitor()), server
 
 
 class _TimedFrames:
@@ -406,11 +451,11 @@ def report_section(report: HandoverReport, cfg: HandoverEpisodeConfig) -> str:
     )
     lines = [
         "",
-        "## Handover phase: L2 (learned monitor) in the loop",
+        f"## Handover phase: L2 ({cfg.monitor} monitor) in the loop",
         "",
         f"seed {report.seed}, {report.object_class}; HandoverEnv at {1 / report.dt_s:.0f} Hz (tick "
-        f"{report.dt_s * 1e3:.1f} ms), scripted handover expert through `SupervisedEnv` (L3 + L2); L2 = the "
-        f"learned CNN on the global + right-wrist frames rendered every "
+        f"{report.dt_s * 1e3:.1f} ms), scripted handover expert through `SupervisedEnv` (L3 + L2); L2 = "
+        f"{MONITOR_TEXT[cfg.monitor].format(fast=cfg.cascade_fast, delay=cfg.vlm_delay_s)} every "
         f"{'tick' if cfg.l2_rate_hz is None else f'{cfg.l2_rate_hz} Hz'}; the geometric monitor is "
         "logged as ground truth. The surgeon's hand flinches once while the robot waits to hand over "
         f"({np.linalg.norm(cfg.dart):.2f} m at {cfg.dart_speed_mps} m/s, back at "
@@ -427,9 +472,9 @@ def report_section(report: HandoverReport, cfg: HandoverEpisodeConfig) -> str:
         f"| L2 interruptions (into AVOIDING) | {report.interruptions} ({report.interruptions_before_dart} "
         "before the flinch) |",
         f"| ticks L2 held back the nominal motion | {report.l2_intervention_ticks} of {report.ticks} |",
-        f"| learned vs geometric (per L2 tick) | tp {c['tp']} fp {c['fp']} tn {c['tn']} fn {c['fn']}; "
+        f"| acting monitor vs geometric (per L2 tick) | tp {c['tp']} fp {c['fp']} tn {c['tn']} fn {c['fn']}; "
         f"risk recall {recall} |",
-        f"| learned monitor compute | median {report.monitor_ms[0]:.2f} ms, p95 "
+        f"| acting monitor compute | median {report.monitor_ms[0]:.2f} ms, p95 "
         f"{report.monitor_ms[1]:.2f} ms; frames {report.frames_ms:.1f} ms per L2 tick |",
         f"| L3 latched | {report.l3_latched_ticks} ticks |",
         f"| time | {report.sim_time_s:.1f} s simulated in {report.wall_time_s:.1f} s wall |",

@@ -42,7 +42,10 @@ judged instead by
 * the posture ``presenting_max_tilt_rad`` (0.6 rad ≈ 34°): the receiving forearm and palm are held out
   level, palm up; a limb tilted further from level is not presenting (raised, pulled back, reaching
   over) and is protected like the body. 34° is about the friction angle atan(0.7) past which an
-  object lying on a gloved palm slides off, so a hand tilted further cannot be receiving.
+  object lying on a gloved palm slides off, so a hand tilted further cannot be receiving;
+* the steadiness ``presenting_max_speed_mps`` (0.2 m/s): a hand held out to receive is held still
+  (the scripted receiving pose sways at a few cm/s); a hand moving faster is on its way somewhere
+  (extending, returning after a flinch, reaching) and is protected like the body until it settles.
 
 Whatever the distance rule, any surgeon hand moving faster than ``sudden_hand_speed_mps`` (1.0 m/s;
 a deliberate reach-to-grasp stays below, ISO 13855 assumes 2.0 m/s for an arm thrust) within
@@ -68,6 +71,7 @@ class SpeedSeparationConfig:
     robot_uncertainty_m: float = 0.01
     receiving_contact_speed_mps: float = 0.75
     presenting_max_tilt_rad: float = 0.6
+    presenting_max_speed_mps: float = 0.2
     sudden_hand_speed_mps: float = 1.0
     near_distance_m: float = 0.5
 

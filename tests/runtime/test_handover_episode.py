@@ -39,7 +39,10 @@ def test_l2_interrupts_the_flinch_backs_off_and_resumes_after_k_fresh_safe_asses
     assert report.response_tick is not None
     # The hand first moves in tick trigger + 1 and is seen at the next L2 read (67 ms at 30 Hz).
     assert report.response_tick - report.dart_trigger_tick == 2
-    assert report.interruptions_before_dart == 0
+    # Before the flinch L2 only stops for real risks (the surgeon's hand sweeping past the robot at
+    # > 1 m/s while extending it): the acting monitor is the ground truth here, so no false alarm.
+    assert report.learned_vs_geometric["fp"] == 0 and report.learned_vs_geometric["fn"] == 0
+    assert not any("false alarm" in note for note in report.notes)
     assert report.resume_tick is not None and report.resume_streak == K
     assert report.resume_tick - report.response_tick >= K  # K fresh safe ticks after the risk
     assert report.backoff_m > 0.02  # the hand retreated from the surgeon's

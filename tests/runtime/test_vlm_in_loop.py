@@ -17,6 +17,7 @@ from roboassist_vla.runtime.vlm_oracle import OracleVLMServer
 from roboassist_vla.safety import HandoverMode, Label, Layer, SafetyConfig, VLMMonitorConfig
 from roboassist_vla.safety.config import HandoverConfig
 from roboassist_vla.safety.monitors import GeometricMonitor, VLMMonitor
+from roboassist_vla.safety.monitors.cascade import CascadeMonitor
 from roboassist_vla.sim.exceptions import ConfigError
 
 K = HandoverConfig().resume_after_safe
@@ -29,7 +30,7 @@ def frames(env):
     source.close()
 
 
-def _trial(env, frames, delay_s: float, timeout_s: float, max_age_s: float = 0.5, **trial):
+def _trial(env, frames, delay_s: float, timeout_s: float, max_age_s: float = 0.5, cascade=False, **trial):
     def clock() -> float:
         return env.time
 
@@ -41,7 +42,8 @@ def _trial(env, frames, delay_s: float, timeout_s: float, max_age_s: float = 0.5
         # The socket's wall-clock bound must outlast the simulated timeout on a slow machine.
         vlm = VLMMonitor(vlm_cfg, clock=clock, socket_timeout_s=600.0)
         truth = server.labelling(GeometricMonitor(cfg.geometric))
-        sup = SupervisedEnv(env, cfg, monitor=vlm, frames=frames.capture, reference=truth)
+        monitor = CascadeMonitor(GeometricMonitor(cfg.geometric), vlm) if cascade else vlm
+        sup = SupervisedEnv(env, cfg, monitor=monitor, frames=frames.capture, reference=truth)
         record = sc.hand_dart_trial(sup, seed=1, **trial)
         requests = list(server.requests)
     return record, requests
@@ -123,3 +125,17 @@ def test_stale_answers_never_resume_the_handover(env, frames):
 def test_an_asynchronous_monitor_without_frames_is_a_wiring_error(env):
     with pytest.raises(ConfigError, match="frames"):
         SupervisedEnv(env, monitor=VLMMonitor(VLMMonitorConfig(api_key_env="RA_TEST_NO_KEY")))
+
+
+def test_cascade_catches_the_dart_a_slow_vlm_misses_and_still_hears_the_vlm(env, frames):
+    # A 1 s server samples the scene once a second and misses the ~5-tick dart (the finding above);
+    # in the cascade the geometric monitor judges every tick and the VLM only adds its verdicts.
+    record, requests = _trial(env, frames, delay_s=1.0, timeout_s=2.0, cascade=True, n_ticks=160)
+    ticks = record.ticks
+    assert record.latency_ticks((Layer.L2_INTERACTION,)) == 2  # as fast as the geometric monitor alone
+    first = next(t for t in ticks if t.assessment is not None and t.assessment.label is Label.RISK)
+    assert first.assessment.reason.startswith("geometric: risk (sudden hand motion")
+    verdicts = [t.assessment.reason.split("; vlm: ")[1] for t in ticks if t.assessment is not None]
+    assert verdicts[0] == "no answer yet" and any(v.startswith("safe (model answer") for v in verdicts)
+    assert requests and all(r.known for r in requests)  # the VLM saw the frames of the ticks judged
+    assert _modes(record)[-1] is HandoverMode.NOMINAL  # resumed: the VLM's safe verdicts do not block

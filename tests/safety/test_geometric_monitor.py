@@ -31,7 +31,7 @@ from roboassist_vla.safety.monitors.separation import protective_separation
 from roboassist_vla.safety.separation_config import SpeedSeparationConfig
 
 ZERO = np.zeros(3)
-SUDDEN, PROXIMITY, FAST = RiskCause.SUDDEN_HAND_MOTION, RiskCause.PROXIMITY, RiskCause.FAST_APPROACH
+SUDDEN, PROXIMITY, APPROACH = RiskCause.SUDDEN_HAND_MOTION, RiskCause.PROXIMITY, RiskCause.APPROACH
 CFG = SpeedSeparationConfig()
 MONITOR = GeometricMonitor(CFG)
 LEVEL = np.array([0.2, 0.0, 0.0])  # a level limb segment, 20 cm long
@@ -59,8 +59,9 @@ def _assess(*surgeon: BodyPart, robot=ROBOT):
 def test_the_presenting_receiving_hand_may_touch_the_robot_when_slow() -> None:
     # The palm lies level 1 cm above the robot hand and closes at 0.3 m/s: the handover itself; its
     # fingers may also meet the robot's wrist.
-    palm = _part("palm", PartKind.SURGEON_RECEIVING, [-0.1, 0.0, 1.31], LEVEL, v=[0.0, 0.0, -0.3])
-    a = _assess(palm)
+    palm = _part("palm", PartKind.SURGEON_RECEIVING, [-0.1, 0.0, 1.31], LEVEL, v=[0.0, 0.0, -0.1])
+    robot_hand = _part("robot_hand", PartKind.ROBOT_HAND, [0.0, 0.0, 1.0], v=[0.0, 0.0, 0.3])
+    a = _assess(palm, robot=[robot_hand, ROBOT_ARM])
     assert a.label is Label.SAFE and a.confidence == 1.0 and a.observed_at_s == 3.0
     fingers = _part("fingers", PartKind.SURGEON_RECEIVING, [-0.3, 0.1, 1.0], LEVEL)
     assert _assess(fingers).label is Label.SAFE
@@ -83,7 +84,7 @@ def test_the_robot_hand_may_pass_the_non_receiving_forearm_a_few_cm_away_when_sl
         (_part("other_hand", PartKind.SURGEON_HAND, [-0.3, 0.11, 1.0]), PROXIMITY),  # 1 cm off
         (_part("receiving", PartKind.SURGEON_RECEIVING, [-0.3, 0.11, 1.0], [0.0, 0.1, 0.2]), PROXIMITY),
         (_part("receiving", PartKind.SURGEON_RECEIVING, [0.12, 0.0, 1.0], UPRIGHT), PROXIMITY),
-        (_part("palm", PartKind.SURGEON_RECEIVING, [0.12, -0.05, 1.1], LEVEL, v=[-0.9, 0, 0]), FAST),
+        (_part("palm", PartKind.SURGEON_RECEIVING, [0.12, -0.05, 1.1], LEVEL, v=[-0.9, 0, 0]), APPROACH),
         (_part("palm", PartKind.SURGEON_RECEIVING, [0.3, 0.0, 1.1], LEVEL, v=[0.0, 1.2, 0.0]), SUDDEN),
         (_part("other_hand", PartKind.SURGEON_HAND, [0.4, 0.0, 1.0], v=[0.0, 0.0, 1.1]), SUDDEN),
     ],
@@ -93,11 +94,22 @@ def test_risk_rules(surgeon: BodyPart, cause: RiskCause) -> None:
     assert a.label is Label.RISK and a.reason.startswith(str(cause)), a.reason
 
 
+def test_the_robot_may_not_close_on_the_presenting_hand_faster_than_the_contact_speed() -> None:
+    palm = _part("palm", PartKind.SURGEON_RECEIVING, [0.12, -0.05, 1.1], LEVEL)  # still, level, 3 cm
+    fast = _part("robot_hand", PartKind.ROBOT_HAND, [0.0, 0.0, 1.0], v=[0.9, 0.0, 0.0])
+    a = _assess(palm, robot=[fast])
+    assert a.label is Label.RISK and a.reason.startswith(str(RiskCause.FAST_APPROACH)), a.reason
+    slow = _part("robot_hand", PartKind.ROBOT_HAND, [0.0, 0.0, 1.0], v=[0.5, 0.0, 0.0])
+    assert _assess(palm, robot=[slow]).label is Label.SAFE
+
+
 def test_a_receiving_limb_that_does_not_present_is_protected_like_the_body() -> None:
     tilted = _part("palm", PartKind.SURGEON_RECEIVING, [0.12, 0.0, 1.0], [0.1, 0.0, 0.2])  # 63° from level
     assert "not presenting" in _assess(tilted).reason
     level = _part("palm", PartKind.SURGEON_RECEIVING, [0.12, 0.0, 1.0], LEVEL)
     assert _assess(level).label is Label.SAFE
+    moving = _part("palm", PartKind.SURGEON_RECEIVING, [0.12, 0.0, 1.0], LEVEL, v=[0.0, 0.3, 0.0])
+    assert "not presenting" in _assess(moving).reason  # level, but on its way somewhere
 
 
 def test_thresholds_at_the_edge() -> None:

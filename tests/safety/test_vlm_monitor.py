@@ -14,10 +14,20 @@ from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 import numpy as np
 import pytest
 
-from roboassist_vla.safety import Frames, Label, VLMMonitorConfig
-from roboassist_vla.safety.exceptions import InvalidSignalError, MonitorBusyError
-from roboassist_vla.safety.monitors import VLMMonitor, parse_answer
+from roboassist_vla.safety import (
+    BodyPart,
+    Capsule,
+    Frames,
+    InteractionState,
+    Label,
+    PartKind,
+    VLMMonitorConfig,
+)
+from roboassist_vla.safety.exceptions import InvalidConfigError, InvalidSignalError, MonitorBusyError
+from roboassist_vla.safety.monitors import GeometricMonitor, VLMMonitor, parse_answer
+from roboassist_vla.safety.monitors.cascade import CascadeMonitor
 from roboassist_vla.safety.monitors.image_encoding import encode_png
+from roboassist_vla.safety.monitors.vlm_prompt import ANSWER_SCHEMA, LABELS, SYSTEM_PROMPT
 
 SLOW_S = 1.0
 
@@ -99,7 +109,10 @@ def test_safe_answer_and_protocol(server: ThreadingHTTPServer) -> None:
     assert 0.0 <= a.latency_s < 2.0
     path, headers, body = server.requests[-1]
     assert path == "/safe/v1/chat/completions" and "Authorization" not in headers
-    assert body["model"] == "test-vlm" and body["messages"][0]["role"] == "system"
+    assert body["model"] == "test-vlm" and body["messages"][0] == {"role": "system", "content": SYSTEM_PROMPT}
+    schema = body["response_format"]["json_schema"]["schema"]
+    assert body["response_format"]["type"] == "json_schema" and schema == ANSWER_SCHEMA
+    assert schema["properties"]["label"]["enum"] == list(LABELS) == ["safe", "risk"]
     parts = body["messages"][1]["content"]
     assert parts[0]["type"] == "text" and "global, wrist" in parts[0]["text"]
     urls = [p["image_url"]["url"] for p in parts[1:]]
@@ -183,6 +196,7 @@ def test_poll_timeout_with_injected_clock(server: ThreadingHTTPServer) -> None:
         "[1, 2]",
         42,
         '{"label": "safe", "confidence": 1.2}',
+        '{"label": "safe", "confidence": 0.9, "note": "looks fine"}',  # not in the schema
     ],
 )
 def test_parse_answer_rejects(content: object) -> None:
@@ -201,3 +215,69 @@ def test_inputs_and_png_roundtrip() -> None:
     idat = png[8 + 25 + 8 : -12]  # after signature + IHDR chunk, before IEND; skip length/type
     rows = np.frombuffer(zlib.decompress(idat), np.uint8).reshape(5, 1 + 7 * 3)
     assert np.all(rows[:, 0] == 0) and np.array_equal(rows[:, 1:].reshape(5, 7, 3), image)
+
+
+# ------------------------------------------------------------------------------------------- cascade
+def _state(t: float, hand_x: float, hand_v: float = 0.0) -> InteractionState:
+    """A surgeon's non-receiving hand at ``hand_x`` (m) moving at ``hand_v`` (m/s, towards the robot
+    hand at the origin when negative)."""
+    a = np.array([hand_x, 0.0, 1.0])
+    hand = BodyPart("other_hand", PartKind.SURGEON_HAND, Capsule(a, a, 0.04), np.array([hand_v, 0.0, 0.0]))
+    z = np.array([0.0, 0.0, 1.0])
+    robot = BodyPart(
+        "robot_hand", PartKind.ROBOT_HAND, Capsule(z, z + np.array([0.1, 0.0, 0.0]), 0.05), np.zeros(3)
+    )
+    return InteractionState(t, (hand,), (robot,))
+
+
+def _wait_for_answer(cascade: CascadeMonitor, frames: Frames, state: InteractionState, answers: int) -> None:
+    deadline = time.monotonic() + 5.0
+    while cascade.vlm_answers < answers and time.monotonic() < deadline:
+        cascade.assess(frames, state)
+        time.sleep(0.02)
+    assert cascade.vlm_answers >= answers
+
+
+def test_cascade_fast_risk_is_answered_at_once_while_the_vlm_is_still_thinking(server) -> None:
+    cascade = CascadeMonitor(GeometricMonitor(), _monitor(server, "slow", timeout_s=3.0))
+    start = time.monotonic()
+    first = cascade.assess(_frames(1.0), _state(1.0, 0.4))  # far and still: safe, the VLM has not answered
+    dart = cascade.assess(_frames(1.1), _state(1.1, 0.3, hand_v=-1.5))  # a hand darting in
+    assert time.monotonic() - start < 0.5  # neither waited for the 1 s server
+    assert first.label is Label.SAFE and "vlm: no answer yet" in first.reason
+    assert dart.label is Label.RISK and dart.reason.startswith("geometric: risk (sudden hand motion")
+    assert dart.observed_at_s == 1.1 and cascade.vlm.busy
+
+
+def test_cascade_vlm_risk_vetoes_a_fast_safe_until_a_later_vlm_safe(server) -> None:
+    cascade = CascadeMonitor(GeometricMonitor(), _monitor(server, "risk"))
+    still = _state(2.0, 0.4)
+    cascade.assess(_frames(2.0), still)
+    _wait_for_answer(cascade, _frames(2.0), still, 1)
+    vetoed = cascade.assess(_frames(2.5), _state(2.5, 0.4))
+    assert vetoed.label is Label.RISK and "vlm: risk (model answer" in vetoed.reason
+    assert vetoed.confidence == 0.8  # the VLM's
+    cascade.vlm = _monitor(server, "safe")  # the scene is judged safe again
+    _wait_for_answer(cascade, _frames(3.0), _state(3.0, 0.4), cascade.vlm_answers + 1)
+    assert cascade.assess(_frames(3.5), _state(3.5, 0.4)).label is Label.SAFE
+
+
+def test_cascade_vlm_timeout_is_a_risk_verdict(server) -> None:
+    now = [0.0]
+    url = f"http://127.0.0.1:{server.server_address[1]}/slow/v1"
+    vlm = VLMMonitor(
+        VLMMonitorConfig(base_url=url, timeout_s=0.5, api_key_env="RA_TEST_NO_KEY"), clock=lambda: now[0]
+    )
+    cascade = CascadeMonitor(GeometricMonitor(), vlm)
+    assert cascade.assess(_frames(0.0), _state(0.0, 0.4)).label is Label.SAFE
+    now[0] = 0.6
+    late = cascade.assess(_frames(0.6), _state(0.6, 0.4))
+    assert late.label is Label.RISK and "timeout" in late.reason
+
+
+def test_cascade_validation() -> None:
+    with pytest.raises(InvalidConfigError, match="vlm_period_s"):
+        CascadeMonitor(GeometricMonitor(), VLMMonitor(VLMMonitorConfig(api_key_env="RA_TEST_NO_KEY")), -1.0)
+    cascade = CascadeMonitor(GeometricMonitor(), VLMMonitor(VLMMonitorConfig(api_key_env="RA_TEST_NO_KEY")))
+    with pytest.raises(InvalidSignalError, match="frames"):
+        cascade.assess(None, _state(0.0, 0.4))

@@ -15,9 +15,9 @@ Which parts are protected by S_p and which are the handover target (constants an
 
 * *protected pairs* (ISO/TS 15066 speed-and-separation monitoring): a surgeon body part (torso,
   head, legs, arms) or the non-receiving hand against any robot part, and the receiving limb while
-  it does not present (tilted more than ``presenting_max_tilt_rad`` from level, or with no
-  measurable axis). Risk when d < S_p: "unexpected proximity" when d is below the static margin
-  C + Z_d + Z_r, else "approach";
+  it does not present (tilted more than ``presenting_max_tilt_rad`` from level, with no measurable
+  axis, or moving faster than ``presenting_max_speed_mps``). Risk when d < S_p: "unexpected
+  proximity" when d is below the static margin C + Z_d + Z_r, else "approach";
 * *target pairs* (ISO/TS 15066 power and force limiting): the presenting receiving limb
   (:attr:`PartKind.SURGEON_RECEIVING`, hand and forearm) against any robot part. Contact is the
   handover (the object, the robot's fingers and wrist meet the receiving hand), so no distance rule;
@@ -147,9 +147,11 @@ def closest_approach(state: InteractionState) -> Proximity:
 
 
 def receiving_presents(state: InteractionState, cfg: SpeedSeparationConfig) -> bool:
-    """True when the receiving limb's parts are held level enough to receive (module docstring)."""
-    tilt = max_tilt_rad(p.capsule for p in state.surgeon if p.kind is PartKind.SURGEON_RECEIVING)
-    return tilt is not None and tilt <= cfg.presenting_max_tilt_rad
+    """True when the receiving limb's parts are held level and steady enough to receive."""
+    limb = [p for p in state.surgeon if p.kind is PartKind.SURGEON_RECEIVING]
+    tilt = max_tilt_rad(p.capsule for p in limb)
+    steady = all(float(np.linalg.norm(p.velocity)) <= cfg.presenting_max_speed_mps for p in limb)
+    return tilt is not None and tilt <= cfg.presenting_max_tilt_rad and steady
 
 
 class GeometricMonitor(InteractionMonitor):

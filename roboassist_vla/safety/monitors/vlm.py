@@ -1,9 +1,11 @@
 """VLM L2 backend: any OpenAI-compatible vision chat-completions endpoint, asynchronous, with timeout.
 
 Protocol: ``POST {base_url}/chat/completions`` with a system prompt, and one user message holding
-a text part and one ``image_url`` part per camera (PNG data URL). The model must answer with the
-JSON object ``{"label": "safe" | "risk", "confidence": <number in [0, 1]>}`` (a Markdown code
-fence around it is tolerated).
+a text part and one ``image_url`` part per camera (PNG data URL), asking for a reply under a JSON
+schema; the exact request, the label set and the local servers it works with (vLLM, llama.cpp
+server, Ollama) are in :mod:`.vlm_prompt`. The model must answer with the JSON object
+``{"label": "safe" | "risk", "confidence": <number in [0, 1]>}`` (a Markdown code fence around it
+is tolerated; any other field makes it malformed).
 
 Fail-safe rules — the backend never produces "safe" unless the model said so clearly:
 
@@ -21,7 +23,6 @@ from __future__ import annotations
 
 import json
 import os
-import re
 import threading
 import time
 import urllib.error
@@ -39,46 +40,7 @@ from roboassist_vla.safety.interaction_monitor import (
     Label,
 )
 from roboassist_vla.safety.monitors.image_encoding import png_data_url
-
-SYSTEM_PROMPT = (
-    "You are the interaction-safety monitor of a humanoid robot handing an object to a surgeon in an "
-    "operating room. Judge only the physical human-robot configuration in the images. Answer 'risk' if a "
-    "surgeon's hand or body moves suddenly towards the robot, is unexpectedly close to a robot arm, "
-    "or if you "
-    "cannot tell; answer 'safe' only if the handover can continue. Reply with exactly one JSON object: "
-    '{"label": "safe" or "risk", "confidence": number between 0 and 1}.'
-)
-USER_PROMPT = "Camera views of the handover, captured at the same instant: {cameras}. Is it safe to continue?"
-
-_FENCE = re.compile(r"^```(?:json)?\s*(.*?)\s*```$", re.DOTALL)
-
-
-def parse_answer(content: object) -> tuple[Label, float]:
-    """Parse the model's message content into (label, confidence); raise ValueError when malformed."""
-    if not isinstance(content, str):
-        raise ValueError(f"content is {type(content).__name__}, not text")
-    text = content.strip()
-    fenced = _FENCE.match(text)
-    if fenced:
-        text = fenced.group(1)
-    try:
-        answer = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"not JSON: {text[:80]!r}") from exc
-    if not isinstance(answer, dict):
-        raise ValueError(f"not a JSON object: {text[:80]!r}")
-    label = answer.get("label")
-    if not isinstance(label, str) or label.strip().lower() not in ("safe", "risk"):
-        raise ValueError(f"label {label!r} is not 'safe' or 'risk'")
-    confidence = answer.get("confidence")
-    # bool is an int in Python; a "confidence": true is malformed, not 1.0.
-    if (
-        isinstance(confidence, bool)
-        or not isinstance(confidence, (int, float))
-        or not 0.0 <= confidence <= 1.0
-    ):
-        raise ValueError(f"confidence {confidence!r} is not a number in [0, 1]")
-    return Label(label.strip().lower()), float(confidence)
+from roboassist_vla.safety.monitors.vlm_prompt import parse_answer, request_body
 
 
 @dataclass
@@ -119,18 +81,8 @@ class VLMMonitor(InteractionMonitor):
     # -- request ---------------------------------------------------------------------------------
 
     def _payload(self, frames: Frames) -> bytes:
-        content: list[dict[str, object]] = [
-            {"type": "text", "text": USER_PROMPT.format(cameras=", ".join(frames.images))}
-        ]
-        content += [
-            {"type": "image_url", "image_url": {"url": png_data_url(img)}} for img in frames.images.values()
-        ]
-        body = {
-            "model": self.cfg.model,
-            "messages": [{"role": "system", "content": SYSTEM_PROMPT}, {"role": "user", "content": content}],
-            "max_tokens": self.cfg.max_tokens,
-            "temperature": 0,
-        }
+        urls = [png_data_url(image) for image in frames.images.values()]
+        body = request_body(self.cfg.model, list(frames.images), urls, self.cfg.max_tokens)
         return json.dumps(body).encode("utf-8")
 
     def _elapsed(self, req: _Request) -> float:
