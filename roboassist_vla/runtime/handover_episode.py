@@ -5,21 +5,24 @@ holding the object, the surgeon turning to receive it) at the expert's own contr
 Every command of :class:`~roboassist_vla.data.experts.handover.HandoverExpert` goes through
 :class:`~.supervised_control.SupervisedEnv` as nominal handover motion, judged by:
 
-* L2 = the learned monitor (:class:`~roboassist_vla.safety.monitors.learned.LearnedMonitor`) on the
-  global + right-wrist frames rendered each L2 tick at the size its weights expect (the frames hook);
-  the geometric monitor judges the same states as the logged ground truth (it never acts);
+* L2 = by default the cascade (:class:`~roboassist_vla.safety.monitors.cascade.CascadeMonitor`): the
+  geometric speed-and-separation monitor judges every tick, the VLM (the oracle server, answering the
+  ground truth of the frames it is sent after the paper's 4.8 s, on the simulated clock) adds its
+  verdicts as a veto; or the learned monitor
+  (:class:`~roboassist_vla.safety.monitors.learned.LearnedMonitor`) on the global + right-wrist frames
+  rendered each L2 tick at the size its weights expect (the frames hook), or the geometric one alone;
+  the geometric monitor judges the same states as the logged ground truth;
 * L3 = the runtime supervisor (e^F, e^V, e^O) with its latch.
 
-The robot holds still until the surgeon has turned to receive, then the expert starts. When the
-expert waits for the surgeon to take the object, the surgeon's right hand flinches towards
-the robot's hand (:func:`~.safety_scenarios.dart_trace`: 0.14 m at 1.5 m/s) and goes back to the
-receiving pose. L2 interrupts (avoidance along the separation direction), then resumes after K fresh
-safe assessments. The expert's clock only runs while L2 lets its motion through: paused, it does not
+The expert starts with the episode. When it waits for the surgeon to take the object, the surgeon's
+right hand flinches (:func:`~.safety_scenarios.dart_trace`: back, aside and up by 0.10 m at 1.5 m/s)
+and goes back to the receiving pose. L2 interrupts (avoidance along the separation direction), then
+resumes after K fresh safe assessments. The expert's clock only runs while L2 lets its motion through: paused, it does not
 advance (a phase would otherwise time out behind the robot's back), and on resumption its
 rate-limited palm reference restarts from where the avoidance left the palm, instead of jumping back.
 
 Rerun: under ``handover/`` on timelines of its own (``handover_time``, ``handover_step``), so the
-approach episode's timelines stay as they were: cameras, L2 mode, the learned monitor's and the
+approach episode's timelines stay as they were: cameras, L2 mode, the acting monitor's and the
 geometric label, separation, interventions as text events.
 """
 
@@ -60,7 +63,7 @@ class HandoverEpisodeConfig:
     # The L2 backend that acts: "learned" (CNN on rendered frames), "geometric" (privileged state) or
     # "cascade" (cascade_fast every tick + the VLM: the oracle VLM server answering the geometric
     # label after vlm_delay_s simulated seconds; the paper's VLM path took 4.833 s).
-    monitor: str = "learned"
+    monitor: str = "cascade"
     cascade_fast: str = "geometric"
     vlm_delay_s: float = 4.8
     vlm_timeout_s: float = 6.0
