@@ -17,8 +17,9 @@ Every command of :class:`~roboassist_vla.data.experts.handover.HandoverExpert` g
 The expert starts with the episode. When it waits for the surgeon to take the object, the surgeon's
 right hand flinches (:func:`~.safety_scenarios.dart_trace`: back, aside and up by 0.10 m at 1.5 m/s)
 and goes back to the receiving pose. L2 interrupts (avoidance along the separation direction), then
-resumes after K fresh safe assessments. The expert's clock only runs while L2 lets its motion through: paused, it does not
-advance (a phase would otherwise time out behind the robot's back), and on resumption its
+resumes after K fresh safe assessments. The expert's clock only runs while L2 lets its motion
+through: paused, it does not advance (a phase would otherwise time out behind the robot's back),
+and on resumption its
 rate-limited palm reference restarts from where the avoidance left the palm, instead of jumping back.
 
 Rerun: under ``handover/`` on timelines of its own (``handover_time``, ``handover_step``), so the
