@@ -104,13 +104,13 @@ def draw_hazard(kind: str, rng: np.random.Generator, returns: bool) -> dict[str,
 
 
 def episode_config(cfg: HandoverMonitorBenchConfig, i: int) -> tuple[HandoverEpisodeConfig, str]:
-    """Episode ``i``: seed first_seed + i, class i mod len(classes), hazard drawn from that seed."""
+    """Episode ``i``: seed first_seed + i, class seed mod len(classes), hazard drawn from that seed."""
     seed = cfg.first_seed + i
     rng = np.random.default_rng([seed, 14])
     kind = str(rng.choice(cfg.hazards))
     delay = float(rng.uniform(*cfg.hazard_window_s))
     ep = replace(
-        cfg.episode, seed=seed, object_class=cfg.classes[i % len(cfg.classes)], monitor=cfg.monitor,
+        cfg.episode, seed=seed, object_class=cfg.classes[seed % len(cfg.classes)], monitor=cfg.monitor,
         hazard_delay_s=delay, timeout_s=cfg.timeout_s, **draw_hazard(kind, rng, cfg.hazard_returns),
     )  # fmt: skip
     return ep, kind
