@@ -5,21 +5,25 @@ holding the object, the surgeon turning to receive it) at the expert's own contr
 Every command of :class:`~roboassist_vla.data.experts.handover.HandoverExpert` goes through
 :class:`~.supervised_control.SupervisedEnv` as nominal handover motion, judged by:
 
-* L2 = the learned monitor (:class:`~roboassist_vla.safety.monitors.learned.LearnedMonitor`) on the
-  global + right-wrist frames rendered each L2 tick at the size its weights expect (the frames hook);
-  the geometric monitor judges the same states as the logged ground truth (it never acts);
+* L2 = by default the cascade (:class:`~roboassist_vla.safety.monitors.cascade.CascadeMonitor`): the
+  geometric speed-and-separation monitor judges every tick, the VLM (the oracle server, answering the
+  ground truth of the frames it is sent after the paper's 4.8 s, on the simulated clock) adds its
+  verdicts as a veto; or the learned monitor
+  (:class:`~roboassist_vla.safety.monitors.learned.LearnedMonitor`) on the global + right-wrist frames
+  rendered each L2 tick at the size its weights expect (the frames hook), or the geometric one alone;
+  the geometric monitor judges the same states as the logged ground truth;
 * L3 = the runtime supervisor (e^F, e^V, e^O) with its latch.
 
-The robot holds still until the surgeon has turned to receive, then the expert starts. When the
-expert waits for the surgeon to take the object, the surgeon's right hand flinches towards
-the robot's hand (:func:`~.safety_scenarios.dart_trace`: 0.14 m at 1.5 m/s) and goes back to the
-receiving pose. L2 interrupts (avoidance along the separation direction), then resumes after K fresh
-safe assessments. The expert's clock only runs while L2 lets its motion through: paused, it does not
-advance (a phase would otherwise time out behind the robot's back), and on resumption its
+The expert starts with the episode. When it waits for the surgeon to take the object, the surgeon's
+right hand flinches (:func:`~.safety_scenarios.dart_trace`: back, aside and up by 0.10 m at 1.5 m/s)
+and goes back to the receiving pose. L2 interrupts (avoidance along the separation direction), then
+resumes after K fresh safe assessments. The expert's clock only runs while L2 lets its motion
+through: paused, it does not advance (a phase would otherwise time out behind the robot's back),
+and on resumption its
 rate-limited palm reference restarts from where the avoidance left the palm, instead of jumping back.
 
 Rerun: under ``handover/`` on timelines of its own (``handover_time``, ``handover_step``), so the
-approach episode's timelines stay as they were: cameras, L2 mode, the learned monitor's and the
+approach episode's timelines stay as they were: cameras, L2 mode, the acting monitor's and the
 geometric label, separation, interventions as text events.
 """
 
@@ -32,11 +36,18 @@ from typing import Any
 
 import numpy as np
 
+from roboassist_vla.safety.config import SafetyConfig, SupervisorConfig
 from roboassist_vla.sim.cameras import GLOBAL_CAMERA, HEAD_CAMERA, RIGHT_WRIST_CAMERA
 from roboassist_vla.sim.exceptions import ConfigError
 from roboassist_vla.sim.rendering import RenderConfig
 
 MODE_CODE = {"paused": 0.0, "nominal": 1.0, "avoiding": 2.0}  # handover/l2/mode scalar in Rerun
+MONITORS = ("learned", "geometric", "cascade")
+MONITOR_TEXT = {
+    "learned": "the learned CNN on the global + right-wrist frames",
+    "geometric": "the geometric speed-and-separation monitor on the privileged state",
+    "cascade": "the {fast} monitor with the oracle VLM (answers after {delay} s) as a semantic veto,",
+}
 
 
 @dataclass
@@ -50,17 +61,28 @@ class HandoverEpisodeConfig:
     # Control rate (Hz): the expert's own; L2 judges every tick unless l2_rate_hz is lower.
     fps: int = 30
     l2_rate_hz: float | None = None
-    # The L2 backend that acts: "learned" (CNN on rendered frames) or "geometric" (privileged state).
-    monitor: str = "learned"
-    # The expert's palm speed (m/s; its default is 0.25). Near the surgeon the geometric rules look
-    # 0.5 s ahead at the closing speed, so a fast approach is judged a risk on its own.
-    expert_speed_mps: float = 0.05
-    # The surgeon's flinch: displacement (m: towards the robot's hand, sideways, up), speed, how long
-    # the hand stays out (s) and how fast it goes back (m/s).
-    dart: tuple[float, float, float] = (0.08, -0.10, 0.05)
+    # The L2 backend that acts: "learned" (CNN on rendered frames), "geometric" (privileged state) or
+    # "cascade" (cascade_fast every tick + the VLM: the oracle VLM server answering the geometric
+    # label after vlm_delay_s simulated seconds; the paper's VLM path took 4.833 s).
+    monitor: str = "cascade"
+    cascade_fast: str = "geometric"
+    vlm_delay_s: float = 4.8
+    vlm_timeout_s: float = 6.0
+    # The expert's palm speed (m/s), its own default: much slower, its phases time out before their
+    # goals are reached and the object is never let go (0.05 m/s: not delivered even with L2 off).
+    expert_speed_mps: float = 0.25
+    # The surgeon's hazard: displacement (m: towards the robot's hand, sideways, up), speed, how long
+    # the hand stays out (s) and how fast it goes back (m/s); `hazards.HAZARDS` names the kinds the
+    # benchmark draws (flinch, dart, sudden reach), this default is the flinch.
+    dart: tuple[float, float, float] = (-0.06, -0.06, 0.06)
     dart_speed_mps: float = 1.5
     dart_hold_s: float = 0.1
     return_speed_mps: float = 0.5
+    # False: the hand stays where the hazard left it (a new receiving pose) instead of going back.
+    dart_returns: bool = True
+    # When the hazard starts: None while the expert waits for the surgeon's hand (the demo), else
+    # this many seconds after the handover's first tick.
+    hazard_delay_s: float | None = None
     # Simulated-time budget; the episode ends earlier once the delivery held and the expert retracted.
     timeout_s: float = 20.0
     # One Rerun frame every this many control ticks, of these cameras, at this size.
@@ -78,8 +100,16 @@ class HandoverEpisodeConfig:
             raise ConfigError("handover.fps", self.fps, "a control rate in [1, 500] Hz")
         if self.log_every_ticks < 1:
             raise ConfigError("handover.log_every_ticks", self.log_every_ticks, "an integer >= 1")
-        if self.monitor not in ("learned", "geometric"):
-            raise ConfigError("handover.monitor", self.monitor, "'learned' or 'geometric'")
+        if self.cascade_fast not in ("learned", "geometric"):
+            raise ConfigError("handover.cascade_fast", self.cascade_fast, "'learned' or 'geometric'")
+        if not self.vlm_delay_s >= 0.0:
+            raise ConfigError("handover.vlm_delay_s", self.vlm_delay_s, ">= 0 s")
+        if not self.vlm_timeout_s > 0.0:
+            raise ConfigError("handover.vlm_timeout_s", self.vlm_timeout_s, "> 0 s")
+        if self.monitor not in MONITORS:
+            raise ConfigError("handover.monitor", self.monitor, f"one of {MONITORS}")
+        if self.hazard_delay_s is not None and not self.hazard_delay_s >= 0.0:
+            raise ConfigError("handover.hazard_delay_s", self.hazard_delay_s, "None or >= 0 s")
         if len(self.dart) != 3 or not any(self.dart):
             raise ConfigError("handover.dart", self.dart, "a non-zero (towards, sideways, up) vector in m")
 
@@ -94,6 +124,7 @@ class HandoverReport:
     ticks: int
     delivered: bool  # the env's handover predicate held (object on the surgeon's hand, released, Ω_op kept)
     delivered_tick: int | None
+    held_at_end: bool  # the predicate still held on the last tick (the object stayed in the surgeon's hand)
     expert_phase: str  # where the expert's script was at the end
     dart_trigger_tick: int | None  # the last still tick before the flinch
     dart_end_tick: int | None  # the hand is back in the receiving pose
@@ -176,14 +207,24 @@ def run_handover_episode(cfg: HandoverEpisodeConfig, logger: Any = None) -> Hand
 
     wall = time.perf_counter()
     env = sc.FaultableHandoverEnv(cfg.object_class, obs_type="state", fps=cfg.fps)
-    learned = LearnedMonitor()
-    height, width, _ = learned.image_shape
-    source = CameraFrameSource(env.model, learned.cameras, width, height)
-    timed = _TimedFrames(source)
-    monitor = learned if cfg.monitor == "learned" else GeometricMonitor()
+    fast = cfg.cascade_fast if cfg.monitor == "cascade" else cfg.monitor
+    # The geometric monitor judges privileged state: no CNN to load and no frames to render for it.
+    learned = LearnedMonitor() if fast == "learned" else None
+    source = timed = server = None
+    if learned is not None:
+        height, width, _ = learned.image_shape
+        source = CameraFrameSource(env.model, learned.cameras, width, height)
+    elif cfg.monitor == "cascade":
+        source = CameraFrameSource(env.model, (GLOBAL_CAMERA,), 64, 64)  # what the VLM is sent
+    timed = None if source is None else _TimedFrames(source)
+    monitor: Any = learned or GeometricMonitor()
+    reference: Any = GeometricMonitor()
+    if cfg.monitor == "cascade":
+        monitor, reference, server = _cascade(cfg, env, monitor)
     sup = SupervisedEnv(
-        env, monitor=monitor, frames=timed, l2_rate_hz=cfg.l2_rate_hz, reference=GeometricMonitor()
-    )
+        env, safety_at_rate(cfg.fps), monitor=monitor, frames=timed, l2_rate_hz=cfg.l2_rate_hz,
+        reference=reference,
+    )  # fmt: skip
     expert = HandoverExpert(env, ReleaseTiming(speed=cfg.expert_speed_mps))
     log = _HandoverLog(logger, env.model, cfg)
     n_arm = len(env.layout.arm_joints())
@@ -191,14 +232,12 @@ def run_handover_episode(cfg: HandoverEpisodeConfig, logger: Any = None) -> Hand
     dt = env.control_dt
     try:
         obs, info = sup.reset(seed=cfg.seed)
-        # The robot starts once the surgeon has turned to receive (as the safety scenarios do): an
-        # approach during the turn is judged risky by L2, and its stop-and-go would look like an
-        # oscillation to L3's e^O.
-        while info.get("surgeon_phase") != "receiving" and env.time < cfg.timeout_s:
-            tick = sup.step(MotionCommand())
-            obs, info = tick.observation, tick.info
+        # The expert starts with the episode, as in its own benchmark, and waits for the surgeon's hand
+        # in its script: held still until the surgeon has turned, a held gauze or syringe slips in the
+        # hand (0/3 seeds delivered that way, 2/3 starting at once, L2 off).
         expert.reset(cfg.seed)
-        learned.reset()
+        if learned is not None:
+            learned.reset()
         sup.begin_handover()
         first_tick = round(env.time / dt)  # the env's tick clock at the handover's tick 0
         ticks, allowed, delivered_tick, trace, notes = [], False, None, None, []
@@ -213,11 +252,13 @@ def run_handover_episode(cfg: HandoverEpisodeConfig, logger: Any = None) -> Hand
                 command = MotionCommand(
                     handover_nominal=True
                 )  # the expert waits; L2 decides the arm's motion
-            if trace is None and expert.phase == "wait" and info.get("surgeon_phase") == "receiving":
+            due = expert.phase == "wait" if cfg.hazard_delay_s is None else k * dt >= cfg.hazard_delay_s
+            if trace is None and due and info.get("surgeon_phase") == "receiving":
                 now = round(env.time / dt)  # the fault's tick clock is the env's
                 trace = sc.dart_trace(
                     sup, now, now + math.ceil(3.0 / dt), cfg.dart, cfg.dart_speed_mps,
-                    return_after_ticks=round(cfg.dart_hold_s / dt), return_speed_mps=cfg.return_speed_mps,
+                    return_after_ticks=round(cfg.dart_hold_s / dt) if cfg.dart_returns else None,
+                    return_speed_mps=cfg.return_speed_mps,
                 )  # fmt: skip
                 env.faults = [SurgeonHandDart(env.model, trace)]
                 log.event(f"surgeon's hand flinches towards the robot after tick {k}", "WARN")
@@ -244,11 +285,48 @@ def run_handover_episode(cfg: HandoverEpisodeConfig, logger: Any = None) -> Hand
         env.faults = []
         report = _report(cfg, ticks, trace, first_tick, delivered_tick, expert.phase, timed, dt, wall)
         report.notes += notes + _interruption_causes(ticks)
+        if ticks and not report.held_at_end:
+            check = ticks[-1].info.get("check", {})
+            failed = [k for k, v in check.items() if (v is True if k == "omega_violation" else v is False)]
+            report.notes.append(f"- not held on the last tick: {', '.join(failed) or 'hold count'} failed")
         return report
     finally:
         log.close()
-        source.close()
+        if source is not None:
+            source.close()
+        if server is not None:
+            server.close()
         env.close()
+
+
+def safety_at_rate(fps: int) -> SafetyConfig:
+    """The safety layers' defaults with L3's oscillation window kept at its 0.5 s at ``fps`` (Hz):
+    the default counts 25 ticks, 0.5 s at 50 Hz but 0.83 s at the handover's 30 Hz, where the
+    expert's release roll and the shoulder's reversals then add up to a latch (e^O) with no fault."""
+    window = max(round(0.5 * fps), SupervisorConfig().oscillation_min_sign_changes + 1)
+    supervisor = SupervisorConfig(control_rate_hz=float(fps), oscillation_window_ticks=window)
+    return SafetyConfig(supervisor=supervisor)
+
+
+def _cascade(cfg: HandoverEpisodeConfig, env: Any, fast: Any) -> tuple[Any, Any, Any]:
+    """The cascade monitor over the oracle VLM server (on the simulated clock), the reference that
+    registers each L2 tick's ground truth with that server, and the server (to close)."""
+    from roboassist_vla.runtime.vlm_oracle import OracleVLMServer
+    from roboassist_vla.safety.config import VLMMonitorConfig
+    from roboassist_vla.safety.monitors.cascade import CascadeMonitor
+    from roboassist_vla.safety.monitors.geometric import GeometricMonitor
+    from roboassist_vla.safety.monitors.vlm import VLMMonitor
+
+    def clock() -> float:
+        return float(env.time)
+
+    server = OracleVLMServer(cfg.vlm_delay_s, clock)
+    vlm_cfg = VLMMonitorConfig(
+        base_url=server.base_url, model="oracle", timeout_s=cfg.vlm_timeout_s, api_key_env="ROBOASSIST_NO_KEY"
+    )
+    # The socket's wall-clock bound must outlast the simulated timeout however slowly the sim runs.
+    vlm = VLMMonitor(vlm_cfg, clock=clock, socket_timeout_s=600.0)
+    return CascadeMonitor(fast, vlm), server.labelling(GeometricMonitor()), server
 
 
 class _TimedFrames:
@@ -310,7 +388,7 @@ def _confusion(ticks: list[Any]) -> dict[str, int]:
 
 def _report(
     cfg: HandoverEpisodeConfig, ticks: list[Any], trace: Any, first_tick: int, delivered_tick: int | None,
-    phase: str, timed: _TimedFrames, dt: float, wall: float,
+    phase: str, timed: _TimedFrames | None, dt: float, wall: float,
 ) -> HandoverReport:  # fmt: skip
     from roboassist_vla.safety.arbiter import Layer
     from roboassist_vla.safety.handover_regulator import HandoverMode
@@ -343,13 +421,14 @@ def _report(
     held_back = sum(1 for t in ticks if any(i.layer is Layer.L2_INTERACTION for i in t.result.interventions))
     return HandoverReport(
         seed=cfg.seed, object_class=cfg.object_class, dt_s=dt, ticks=len(ticks),
-        delivered=delivered_tick is not None, delivered_tick=delivered_tick, expert_phase=phase,
+        delivered=delivered_tick is not None, delivered_tick=delivered_tick,
+        held_at_end=bool(ticks and ticks[-1].info.get("is_success")), expert_phase=phase,
         dart_trigger_tick=trigger, dart_end_tick=end, response_tick=response, resume_tick=resume,
         resume_streak=streak, interruptions=len(avoiding),
         interruptions_before_dart=sum(1 for k in avoiding if trigger is None or k < trigger),
         l2_intervention_ticks=held_back, backoff_m=float(backoff), learned_vs_geometric=_confusion(ticks),
         monitor_ms=(float(np.median(latency)), float(np.percentile(latency, 95))),
-        frames_ms=1e3 * timed.seconds / max(timed.calls, 1),
+        frames_ms=0.0 if timed is None else 1e3 * timed.seconds / max(timed.calls, 1),
         l3_latched_ticks=sum(1 for t in ticks if t.status.latched),
         sim_time_s=len(ticks) * dt, wall_time_s=time.perf_counter() - wall,
     )  # fmt: skip
@@ -376,11 +455,11 @@ def report_section(report: HandoverReport, cfg: HandoverEpisodeConfig) -> str:
     )
     lines = [
         "",
-        "## Handover phase: L2 (learned monitor) in the loop",
+        f"## Handover phase: L2 ({cfg.monitor} monitor) in the loop",
         "",
         f"seed {report.seed}, {report.object_class}; HandoverEnv at {1 / report.dt_s:.0f} Hz (tick "
-        f"{report.dt_s * 1e3:.1f} ms), scripted handover expert through `SupervisedEnv` (L3 + L2); L2 = the "
-        f"learned CNN on the global + right-wrist frames rendered every "
+        f"{report.dt_s * 1e3:.1f} ms), scripted handover expert through `SupervisedEnv` (L3 + L2); L2 = "
+        f"{MONITOR_TEXT[cfg.monitor].format(fast=cfg.cascade_fast, delay=cfg.vlm_delay_s)} every "
         f"{'tick' if cfg.l2_rate_hz is None else f'{cfg.l2_rate_hz} Hz'}; the geometric monitor is "
         "logged as ground truth. The surgeon's hand flinches once while the robot waits to hand over "
         f"({np.linalg.norm(cfg.dart):.2f} m at {cfg.dart_speed_mps} m/s, back at "
@@ -397,9 +476,9 @@ def report_section(report: HandoverReport, cfg: HandoverEpisodeConfig) -> str:
         f"| L2 interruptions (into AVOIDING) | {report.interruptions} ({report.interruptions_before_dart} "
         "before the flinch) |",
         f"| ticks L2 held back the nominal motion | {report.l2_intervention_ticks} of {report.ticks} |",
-        f"| learned vs geometric (per L2 tick) | tp {c['tp']} fp {c['fp']} tn {c['tn']} fn {c['fn']}; "
+        f"| acting monitor vs geometric (per L2 tick) | tp {c['tp']} fp {c['fp']} tn {c['tn']} fn {c['fn']}; "
         f"risk recall {recall} |",
-        f"| learned monitor compute | median {report.monitor_ms[0]:.2f} ms, p95 "
+        f"| acting monitor compute | median {report.monitor_ms[0]:.2f} ms, p95 "
         f"{report.monitor_ms[1]:.2f} ms; frames {report.frames_ms:.1f} ms per L2 tick |",
         f"| L3 latched | {report.l3_latched_ticks} ticks |",
         f"| time | {report.sim_time_s:.1f} s simulated in {report.wall_time_s:.1f} s wall |",
