@@ -16,7 +16,6 @@ from roboassist_vla.safety.arbiter import ArbiterResult, Intervention, Intervent
 from roboassist_vla.safety.clearance import Disc, OrientedBox, ProtectedRegion
 from roboassist_vla.safety.command import HOLD, BaseVelocity, MotionCommand
 from roboassist_vla.safety.config import (
-    GeometricMonitorConfig,
     HandoverConfig,
     NavigationConfig,
     SafetyConfig,
@@ -59,7 +58,6 @@ __all__ = [
     "Capsule",
     "Disc",
     "Frames",
-    "GeometricMonitorConfig",
     "HandoverConfig",
     "HandoverDecision",
     "HandoverMode",

@@ -206,33 +206,6 @@ class HandoverConfig:
 
 
 @dataclass
-class GeometricMonitorConfig:
-    """L2 geometric (ground-truth) backend on privileged capsule state.
-
-    Rules, per (human part, robot part) pair, d the capsule–capsule distance and v_app the approach
-    speed (rate of decrease of d):
-
-    * surgeon body (torso, head, arms) vs any robot part: risk if d < ``body_min_separation_m``
-      (0.20 m) or d − 0.20 ≤ v_app · ``time_to_contact_s`` (0.5 s look-ahead);
-    * surgeon hand vs robot arm links: same with ``hand_arm_min_separation_m`` (0.05 m);
-    * surgeon hand vs robot hand: contact is the purpose of a handover, so no distance rule; instead
-      risk if the surgeon hand moves faster than ``hand_speed_risk_mps`` (1.0 m/s; deliberate
-      reach-to-grasp stays below, ISO 13855 assumes 2.0 m/s for an arm thrust) within
-      ``near_distance_m`` (0.5 m) of any robot part — the "sudden hand motion" of the paper.
-    """
-
-    body_min_separation_m: float = 0.20
-    hand_arm_min_separation_m: float = 0.05
-    time_to_contact_s: float = 0.5
-    hand_speed_risk_mps: float = 1.0
-    near_distance_m: float = 0.5
-
-    def __post_init__(self) -> None:
-        _non_negative(self, "body_min_separation_m", "hand_arm_min_separation_m", "time_to_contact_s")
-        _positive(self, "hand_speed_risk_mps", "near_distance_m")
-
-
-@dataclass
 class VLMMonitorConfig:
     """L2 VLM backend: any OpenAI-compatible vision chat-completions endpoint.
 

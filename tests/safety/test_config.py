@@ -7,7 +7,6 @@ import math
 import pytest
 
 from roboassist_vla.safety import (
-    GeometricMonitorConfig,
     HandoverConfig,
     NavigationConfig,
     SafetyConfig,
@@ -15,6 +14,7 @@ from roboassist_vla.safety import (
     VLMMonitorConfig,
 )
 from roboassist_vla.safety.exceptions import InvalidConfigError
+from roboassist_vla.safety.separation_config import SpeedSeparationConfig
 
 BAD = [
     (NavigationConfig, "scaling", "cubic"),
@@ -33,8 +33,9 @@ BAD = [
     (SupervisorConfig, "oscillation_amplitude_rad_s", math.nan),
     (HandoverConfig, "resume_after_safe", 0),
     (HandoverConfig, "max_assessment_age_s", -1.0),
-    (GeometricMonitorConfig, "body_min_separation_m", -0.2),
-    (GeometricMonitorConfig, "hand_speed_risk_mps", 0.0),
+    (SpeedSeparationConfig, "reaction_time_s", -0.1),
+    (SpeedSeparationConfig, "sudden_hand_speed_mps", 0.0),
+    (SpeedSeparationConfig, "presenting_max_tilt_rad", math.nan),
     (VLMMonitorConfig, "base_url", "ftp://x"),
     (VLMMonitorConfig, "timeout_s", 0.0),
     (VLMMonitorConfig, "min_safe_confidence", 1.5),
