@@ -101,6 +101,10 @@ VERBS: dict[str, tuple[list[str], dict[str, list[str]]]] = {
         "recipe": ["", "/no/such.yaml", "{s}", "{s}/garbage.yaml"], "root": ["", "/proc/nope", "{s}/afile"],
         "skills": ["[fly]", "[]"], "resume": ["maybe"],
     }),
+    "eval": (["--suite=experts", "--checkpoints={s}/none", "--episodes=1", "--output_dir={s}/eval"], {
+        "suite": ["nope", ""], "episodes": ["0", "-2", "x"], "experts": ["[grasp_teapot]", "[]x"],
+        "checkpoints": ["", "/proc/nope", "{s}/afile"], "output_dir": ["", "/proc/nope", "{s}/afile"],
+    }),
     "dataset summary": (["--root={d}"], {"root": ["", "/proc/nope", "{s}/afile", "{s}/empty"]}),
     "dataset verify": (["--root={d}"], {"root": ["", "/no/such", "{s}/afile", "{s}/empty"]}),
     "dataset viz": (["--root={d}", f"--repo_id={REPO}", "--output={s}/x.rrd"], {

@@ -9,7 +9,7 @@ validation_episodes: 4
 feature_views: 4
 fp16: true
 backbone:
-  steps: 2000
+  steps: 4000
   batch_size: 64
   lr: 0.001
   save_every: 250

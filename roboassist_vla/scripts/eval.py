@@ -10,10 +10,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-import draccus
-
 from roboassist_vla.eval.expert_suite import ExpertSuiteConfig, run_suite, write_report
 from roboassist_vla.policies.errors import PolicyConfigError
+from roboassist_vla.scripts.checks import input_dir, output_dir, parse_config
 
 SUITES = ("experts",)
 
@@ -37,7 +36,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         for a in args
         if a.startswith("--") and not a.startswith("--suite=")
     ]
-    cfg = draccus.parse(EvalConfig, args=[*suite, *rest])
+    cfg = parse_config(EvalConfig, [*suite, *rest], "roboassist eval")
+    input_dir("checkpoints", cfg.experts.checkpoints)
+    for label, root in cfg.experts.baselines.items():
+        input_dir(f"baselines.{label}", root)
+    output_dir("output_dir", cfg.experts.output_dir)
     rows = run_suite(cfg.experts)
     print(write_report(cfg.experts, rows))
     print(f"-> {cfg.experts.output_dir}/report.md, success.png, episodes.jsonl")

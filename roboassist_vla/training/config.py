@@ -55,6 +55,8 @@ class TrainConfig:
         output_dir: where checkpoints, caches and model cards go.
         resume: continue an interrupted run from its last checkpoint.
         seed: seeds sampling, augmentation and initialisation.
+        stage2_encoders: ``frozen`` (stage 2 trains trunk and head on cached camera features) or
+            ``tuned`` (stage 2 fine-tunes the encoders too, on frames: costlier per step).
         feature_views: stage 2 caches this many randomly shifted views of every frame (augmentation
             without running the encoders again).
         validation_episodes: episodes per dataset held out of training for the validation loss.
@@ -70,6 +72,7 @@ class TrainConfig:
     seed: int = 0
     backbone: StageConfig = field(default_factory=StageConfig)
     expert: ExpertStageConfig = field(default_factory=ExpertStageConfig)
+    stage2_encoders: str = "frozen"
     feature_views: int = 4
     validation_episodes: int = 4
     fp16: bool = True
@@ -86,6 +89,8 @@ class TrainConfig:
                 raise PolicyConfigError(
                     f"{prefix}.steps/batch_size/lr", (s.steps, s.batch_size, s.lr), "positive"
                 )
+        if self.stage2_encoders not in ("frozen", "tuned"):
+            raise PolicyConfigError("stage2_encoders", self.stage2_encoders, "'frozen' or 'tuned'")
         if self.feature_views < 1:
             raise PolicyConfigError("feature_views", self.feature_views, ">= 1")
 

@@ -183,17 +183,20 @@ def cache_camera_features(
 def train_expert(
     cfg: TrainConfig, name: str, ds: DecodedDataset, corpus_state: dict, acc: Accelerator
 ) -> tuple[RoboAssistExpertPolicy, StageResult]:
-    """Stage 2 for one expert: stage 1's weights, frozen encoders, cached features, fine-tuned trunk+head."""
+    """Stage 2 for one expert from stage 1's weights: with ``stage2_encoders="frozen"`` the camera
+    encoders are fixed and trunk + head train on cached features; ``"tuned"`` fine-tunes everything
+    on the frames (random shifts), at the cost of running the encoders every step."""
     torch.manual_seed(cfg.seed)
     policy = RoboAssistExpertPolicy(expert_config(cfg.policy, ds, name))
     policy.load_state_dict(expert_state_dict(corpus_state, name), strict=True)
+    frozen = cfg.stage2_encoders == "frozen"
     for p in policy.backbone.encoders.parameters():
-        p.requires_grad_(False)
-    policy.config.freeze_encoder = True
+        p.requires_grad_(not frozen)
+    policy.config.freeze_encoder = frozen
     train_eps, val_eps = split_episodes(ds, cfg.validation_episodes, cfg.seed)
     sampler = ChunkSampler(ds, cfg.policy.chunk_size, train_eps)
     cpu0, wall0 = time.process_time(), time.perf_counter()
-    features = cache_camera_features(policy, sampler, cfg.feature_views, cfg.seed)
+    features = cache_camera_features(policy, sampler, cfg.feature_views, cfg.seed) if frozen else None
     policy.train()
     opt = torch.optim.AdamW(
         policy.get_optim_params(), lr=cfg.expert.lr, weight_decay=cfg.policy.optimizer_weight_decay
@@ -204,11 +207,15 @@ def train_expert(
     for step in bar:
         rng = np.random.default_rng([cfg.seed, 2, step])
         idx = _global_batch(rng, sampler.frame_ids, cfg.expert.batch_size, acc)
-        views = torch.from_numpy(rng.integers(0, cfg.feature_views, size=len(idx)))
-        t = sampler.targets(idx)
+        torch.manual_seed(hash((cfg.seed, 2, step, acc.process_index)) & 0xFFFFFFFF)
         for g in opt.param_groups:
             g["lr"] = lr_at(step, cfg.expert)
-        loss, _ = model({CAMERA_FEATURES: features[views, torch.from_numpy(idx)], **t})
+        if features is not None:
+            views = torch.from_numpy(rng.integers(0, cfg.feature_views, size=len(idx)))
+            batch = {CAMERA_FEATURES: features[views, torch.from_numpy(idx)], **sampler.targets(idx)}
+        else:
+            batch = sampler.batch(idx)
+        loss, _ = model(batch)
         opt.zero_grad(set_to_none=True)
         acc.backward(loss)
         opt.step()

@@ -95,3 +95,20 @@ def test_two_process_accelerate_run_agrees_with_one_process(tiny_corpus, tmp_pat
     two = _train_cli(args, tmp_path / "two", 2)
     v1, v2 = one["stage1"]["val_loss"], two["stage1"]["val_loss"]
     assert abs(v1 - v2) <= 0.02 * abs(v1), (v1, v2)
+
+
+def test_tuned_stage_two_fine_tunes_the_encoders_from_stage_one(tiny_run, make_tiny_config, tmp_path):
+    cfg = make_tiny_config(tiny_run.corpus, tmp_path, stage="experts", stage2_encoders="tuned", fp16=False)
+    cfg.experts = ["grasp_bottle"]
+    (tmp_path / "backbone").mkdir()
+    (tmp_path / "backbone" / "last.pt").write_bytes(
+        (tiny_run.output_dir / "backbone" / "last.pt").read_bytes()
+    )
+    card = run(cfg)["grasp_bottle"]
+    stage1 = load_backbone_state(tiny_run)
+    exported = load_file(tmp_path / "experts" / "grasp_bottle" / "model.safetensors")
+    assert card["stage1_sha256"] == tensor_digest(stage1, "backbone.encoders.")
+    changed = [
+        k for k in exported if k.startswith("backbone.encoders.") and not torch.equal(exported[k], stage1[k])
+    ]
+    assert changed, "tuned stage 2 trains the camera encoders"

@@ -1,0 +1,36 @@
+"""Stock LeRobot tools find our policy and env through the plugin distributions, without flags."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+
+PROBE = """
+from lerobot.utils.import_utils import register_third_party_plugins
+register_third_party_plugins()
+from lerobot.configs import PreTrainedConfig
+from lerobot.envs.configs import EnvConfig
+from lerobot.policies.factory import get_policy_class
+print(sorted(set(PreTrainedConfig.get_known_choices()) & {"roboassist_expert"}),
+      sorted(set(EnvConfig.get_known_choices()) & {"roboassist"}), get_policy_class("roboassist_expert").__name__)
+"""
+
+
+def test_lerobot_plugin_discovery_registers_policy_and_env(tmp_path):
+    # What `pip install -e ./plugins/lerobot_{policy,env}_roboassist` leaves behind: dist-infos naming the
+    # distributions (lerobot imports installed distributions named lerobot_policy_* / lerobot_env_*).
+    site = tmp_path / "site"
+    paths = [str(site)]
+    for dist in ("lerobot_policy_roboassist", "lerobot_env_roboassist"):
+        info = site / f"{dist}-0.1.0.dist-info"
+        info.mkdir(parents=True)
+        (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {dist}\nVersion: 0.1.0\n")
+        paths.append(str(REPO / "plugins" / dist))
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(paths)}
+    out = subprocess.run([sys.executable, "-c", PROBE], env=env, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.strip().splitlines()[-1] == "['roboassist_expert'] ['roboassist'] RoboAssistExpertPolicy"
