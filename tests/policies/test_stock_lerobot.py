@@ -15,8 +15,9 @@ register_third_party_plugins()
 from lerobot.configs import PreTrainedConfig
 from lerobot.envs.configs import EnvConfig
 from lerobot.policies.factory import get_policy_class
-print(sorted(set(PreTrainedConfig.get_known_choices()) & {"roboassist_expert"}),
-      sorted(set(EnvConfig.get_known_choices()) & {"roboassist"}), get_policy_class("roboassist_expert").__name__)
+policies = sorted(set(PreTrainedConfig.get_known_choices()) & {"roboassist_expert"})
+envs = sorted(set(EnvConfig.get_known_choices()) & {"roboassist"})
+print(policies, envs, get_policy_class("roboassist_expert").__name__)
 """
 
 
@@ -31,6 +32,9 @@ def test_lerobot_plugin_discovery_registers_policy_and_env(tmp_path):
         (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {dist}\nVersion: 0.1.0\n")
         paths.append(str(REPO / "plugins" / dist))
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(paths)}
-    out = subprocess.run([sys.executable, "-c", PROBE], env=env, capture_output=True, text=True, timeout=300)
+    cmd = [sys.executable, "-c", PROBE]
+    out = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]
-    assert out.stdout.strip().splitlines()[-1] == "['roboassist_expert'] ['roboassist'] RoboAssistExpertPolicy"
+    assert (
+        out.stdout.strip().splitlines()[-1] == "['roboassist_expert'] ['roboassist'] RoboAssistExpertPolicy"
+    )
