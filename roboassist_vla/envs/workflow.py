@@ -27,6 +27,7 @@ unplanned delivery. ``info["deliveries"]`` lists them as they happen.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import replace
 from pathlib import Path
 from typing import Any, Literal, get_args
@@ -40,6 +41,7 @@ from roboassist_vla.control import (
     RobotFell,
     VelocityCommand,
     VelocityRegulator,
+    WholeBodyCommand,
     WholeBodyController,
 )
 from roboassist_vla.control.whole_body_controller import pass_through
@@ -54,7 +56,7 @@ from roboassist_vla.envs.predicates import (
 )
 from roboassist_vla.sim.exceptions import ConfigError
 from roboassist_vla.sim.scene.operating_room import OperatingRoomConfig, Station, set_base_pose, table_station
-from roboassist_vla.sim.scene.randomization import EpisodeSample
+from roboassist_vla.sim.scene.randomization import EpisodeSample, SpawnRegion
 from roboassist_vla.sim.scene.surgeon import SurgeonScript, workflow_script, working_script
 from roboassist_vla.sim.scene.tables import HANDOVER_TABLE, STERILE_TABLE
 
@@ -87,6 +89,9 @@ class WorkflowEnv(RoboAssistEnv):
         procedure: a procedure id of ``procedures.yaml`` (default: the first).
         base: ``"walking"`` or ``"kinematic"`` (see the module docstring).
         regulate: the walking controller's ``v_cmd = regulate(v_nom, state)`` hook (L1).
+        on_table: the object classes spawned (default: all; the rest stay parked).
+        spawn: spawn regions of chosen classes (e.g. the deployment's instrument row along the sterile
+            table's near edge); the others are placed at random on the sterile table.
         **kwargs: :class:`~roboassist_vla.envs.base.RoboAssistEnv`'s arguments.
     """
 
@@ -98,6 +103,8 @@ class WorkflowEnv(RoboAssistEnv):
         procedure: str | None = None,
         base: WorkflowBase = "walking",
         regulate: VelocityRegulator = pass_through,
+        on_table: tuple[str, ...] | None = None,
+        spawn: Mapping[str, SpawnRegion] | None = None,
         **kwargs: Any,
     ) -> None:
         self.procedures = load_procedures()
@@ -108,6 +115,8 @@ class WorkflowEnv(RoboAssistEnv):
         self.procedure = procedure or next(iter(self.procedures), None)
         self.base = base
         self._regulate = regulate
+        self.on_table = on_table
+        self.spawn = dict(spawn or {})
         given = kwargs.pop("scene", None)
         walking = base == "walking"
         scene = given or OperatingRoomConfig()
@@ -124,6 +133,9 @@ class WorkflowEnv(RoboAssistEnv):
         self._staged_at_start: set[str] = set()
         self._held_steps: dict[str, int] = {}  # per object: steps in the surgeon's hand so far
         self._both_hands = np.concatenate([self.hand_geoms("left"), self.hand_geoms("right")])
+        # Walking base: what runs each 50 Hz tick (default: the controller itself; a runtime puts its
+        # safety supervision here, which then calls the controller).
+        self.body_step: Callable[[mujoco.MjData, WholeBodyCommand], object] | None = None
 
     # --------------------------------------------------------------------------- robot and base
     def _make_controller(self) -> FixedBaseController | WholeBodyController:
@@ -159,6 +171,14 @@ class WorkflowEnv(RoboAssistEnv):
             gap = max(gap, WALKING_STATION_GAP_M)
         return table_station(self.scene.tables[STERILE_TABLE].config, gap)
 
+    def _sample(self, rng: np.random.Generator) -> EpisodeSample:
+        return self.scene.sample(rng, on_table=self.on_table, regions=self.spawn or None)
+
+    def set_surgeon_script(self, script: SurgeonScript) -> None:
+        """Replace the surgeon's animation from now on (times on the env clock): a runtime whose
+        simulated surgeon reacts to the robot (turns to receive when it arrives) drives it here."""
+        self._script = script
+
     def _surgeon_script(self, sample: EpisodeSample, rng: np.random.Generator) -> SurgeonScript:
         if self.procedure is None:
             return working_script(base=sample.surgeon_working)
@@ -190,7 +210,10 @@ class WorkflowEnv(RoboAssistEnv):
         self._pending_steps += n_steps
         while self._pending_steps >= decimation and not self.fell:
             try:
-                self.controller.step(self.data, self._command)
+                if self.body_step is None:
+                    self.controller.step(self.data, self._command)
+                else:
+                    self.body_step(self.data, self._command)
             except RobotFell:
                 self.fell = True
             self._pending_steps -= decimation
@@ -220,7 +243,7 @@ class WorkflowEnv(RoboAssistEnv):
     def _after_step(self) -> None:
         self._violated |= omega_violation(self.omega, self.zone, self.data.xpos[self._robot_bodies])
         done = {d.object for d in self.deliveries} | self._staged_at_start
-        for name in self.scene.objects:
+        for name in self.on_table or self.scene.objects:  # a parked object is never delivered
             if name in done:
                 continue
             mode = self._delivered_mode(name)

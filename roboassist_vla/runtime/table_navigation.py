@@ -110,15 +110,37 @@ def walk_to_table(
         NavigationFailed: no clear path (from the planner).
         RobotFell: the robot fell on the way.
     """
-    goal = approach_pose(tables, table, region, gap)
     here = controller.base_state(data)
-    start = _staging_point(Pose2D(here.x, here.y, here.yaw), tables)
+    goal, waypoints = table_route(Pose2D(here.x, here.y, here.yaw), tables, table, region, gap)
+    return goal, go_to(controller, data, goal, waypoints, cfg, timeout, upper_body, on_tick=on_tick)
+
+
+def table_route(
+    here: Pose2D,
+    tables: Mapping[str, TableConfig],
+    table: str,
+    region: ProtectedRegion | None = None,
+    gap: float = APPROACH_GAP_M,
+) -> tuple[Pose2D, list[tuple[float, float]]]:
+    """``table``'s approach pose and the waypoints from ``here`` to it (around the tables and Ω_op).
+
+    Raises:
+        NavigationFailed: no clear path (from the planner).
+    """
+    return route_to(here, approach_pose(tables, table, region, gap), tables, region)
+
+
+def route_to(
+    here: Pose2D, goal: Pose2D, tables: Mapping[str, TableConfig], region: ProtectedRegion | None = None
+) -> tuple[Pose2D, list[tuple[float, float]]]:
+    """``goal`` and the waypoints from ``here`` to it: back off to a staging point clear of the table
+    tops, around them and Ω_op, to the goal's staging point."""
+    start = _staging_point(here, tables)
     end = _staging_point(goal, tables)
     path = plan_path(
         start, end, room_footprints(tables, region), PathPlannerConfig(clearance=PATH_CLEARANCE_M)
     )
-    waypoints = [p for p in (start, *path, end) if math.dist(p, (here.x, here.y)) > 0.05]
-    return goal, go_to(controller, data, goal, waypoints, cfg, timeout, upper_body, on_tick=on_tick)
+    return goal, [p for p in (start, *path, end) if math.dist(p, (here.x, here.y)) > 0.05]
 
 
 def _staging_point(pose: Pose2D, tables: Mapping[str, TableConfig]) -> tuple[float, float]:

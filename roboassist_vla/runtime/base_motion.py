@@ -1,0 +1,86 @@
+"""Driving the base of the workflow env one control period at a time (world frame, m, rad).
+
+:class:`BaseDrive` steps a :class:`~roboassist_vla.control.PathFollower` once per control period and
+returns its nominal velocity command, which goes into the env action and from there through L1
+(the walking controller's arbitrated base command; the kinematic base integrates it). The follower's
+settle count is in control periods here (30 Hz), not in 50 Hz policy ticks.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from roboassist_vla.control import BaseState, NavigationConfig, PathFollower, Pose2D, VelocityCommand
+from roboassist_vla.envs.workflow import WorkflowEnv
+
+# Arrival at a table's approach pose (navigation) and at a work station (the few-cm step in before an
+# arm skill: the expert's reach leaves ~4 cm to spare around its per-skill start). The follower stops
+# each axis inside half the tolerance and holds inside ``stop_band`` of it: a band >= 1/sqrt(2) holds
+# wherever both axes have stopped (with 0.5, a kinematic base stopping at 1.3 cm on both axes waits
+# forever at 1.8 cm).
+NAVIGATION = NavigationConfig(settle_ticks=30, stop_band=0.75)
+WORK_STATION = NavigationConfig(
+    settle_ticks=10, position_tolerance=0.025, heading_tolerance=math.radians(3.0), max_speed=0.3,
+    stop_band=0.75,
+)  # fmt: skip
+
+
+def base_state(env: WorkflowEnv) -> BaseState:
+    """The pelvis' planar state (the walking controller's estimate, or the kinematic base's pose)."""
+    controller = env.controller
+    if env.base == "walking":
+        return controller.base_state(env.data)  # type: ignore[union-attr]
+    x, y, yaw = env.base_pose()
+    return BaseState(float(x), float(y), float(yaw), 0.0, 0.0, 0.0, env.time)
+
+
+def pose_of(env: WorkflowEnv) -> Pose2D:
+    s = base_state(env)
+    return Pose2D(s.x, s.y, s.yaw)
+
+
+class BaseDrive:
+    """Follow ``waypoints`` to ``goal`` within ``timeout_s`` (simulated seconds from the first step)."""
+
+    def __init__(
+        self,
+        goal: Pose2D,
+        waypoints: list[tuple[float, float]],
+        cfg: NavigationConfig = NAVIGATION,
+        timeout_s: float = 40.0,
+    ) -> None:
+        self.follower = PathFollower(goal, waypoints, replace(cfg))
+        self.timeout_s = timeout_s
+        self.started: float | None = None
+
+    @property
+    def arrived(self) -> bool:
+        return self.follower.arrived
+
+    def timed_out(self, now: float) -> bool:
+        return self.started is not None and now - self.started > self.timeout_s
+
+    def command(self, env: WorkflowEnv) -> VelocityCommand:
+        if self.started is None:
+            self.started = env.time
+        return self.follower.command(base_state(env))
+
+    def errors(self, env: WorkflowEnv) -> tuple[float, float]:
+        return self.follower.errors(base_state(env))
+
+    def within_tolerance(self, env: WorkflowEnv) -> bool:
+        """Inside the follower's arrival tolerances now (a walking base at a goal keeps shifting its
+        weight in and out of the tighter hold band)."""
+        distance, heading = self.errors(env)
+        cfg = self.follower.cfg
+        return distance < cfg.position_tolerance and abs(heading) < cfg.heading_tolerance
+
+
+def with_base(action: np.ndarray, v: VelocityCommand) -> np.ndarray:
+    """``action`` (the workflow env's layout) with its base velocity replaced by ``v``."""
+    out = np.array(action, dtype=np.float64, copy=True)
+    out[-3:] = (v.vx, v.vy, v.yaw_rate)
+    return out

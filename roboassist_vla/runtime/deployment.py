@@ -1,0 +1,244 @@
+"""Algorithm 1 over the physical simulation: the deployment's decision loop.
+
+Each control period (30 Hz) the executor's skill (or its hold) produces the env action, which the
+safety layers supervise (:mod:`.body_supervision`: L3 every tick, L1 on every base command) before
+the whole-body controller runs it. Every ``1 / decision_hz`` s a decision cycle:
+
+1. perception reads s_t from the simulation (:mod:`.privileged_perception`: privileged);
+2. the simulated surgeon's utterances, visual events and request updates since the last cycle
+   become the agent's evidence (:mod:`.simulated_surgeon`);
+3. the executor's feedback (finished, failed, canceled tasks with the state they left) is collected;
+4. ``agent.step(state, observations)`` (the planner's method: RoboAssist, FullReplan, Reactive or the
+   scripted FSM) returns commands: a dispatch starts a skill after checking its precondition, an
+   interrupt stops the running one (wait is a skill; canceled tasks never reach the executor);
+5. the cycle's input and output go to the JSONL agent log (:mod:`.agent_log`) beside the recording.
+
+The run ends when every required delivery is made, the budget passes, the robot falls, or the agent
+gives up and the executor is idle.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+from roboassist_vla.control import Pose2D
+from roboassist_vla.envs.predicates import workflow_check
+from roboassist_vla.envs.workflow import WorkflowEnv
+from roboassist_vla.planner.agent_state import ReplanPolicy
+from roboassist_vla.planner.agent_step import RoboAssistAgent
+from roboassist_vla.planner.backends.config import make_backend
+from roboassist_vla.planner.baselines.reactive_agent import ReactiveAgent
+from roboassist_vla.planner.baselines.scripted_fsm import ScriptedFSM
+from roboassist_vla.planner.history import PlanningCall
+from roboassist_vla.planner.observations import Dispatch, Interrupt, Observations
+from roboassist_vla.planner.symbolic_episode import Method, SymbolicEpisodeConfig
+from roboassist_vla.planner.workflow_knowledge import Procedure, default_workflow
+from roboassist_vla.runtime.agent_log import AgentLog
+from roboassist_vla.runtime.body_supervision import BodySupervision
+from roboassist_vla.runtime.deployment_config import DeploymentConfig
+from roboassist_vla.runtime.executor import SkillExecutor
+from roboassist_vla.runtime.privileged_perception import PrivilegedPerception
+from roboassist_vla.runtime.simulated_surgeon import SimulatedSurgeon, restrict, scaled
+from roboassist_vla.runtime.skill_sources import check_source
+from roboassist_vla.runtime.skills.context import SkillContext
+from roboassist_vla.runtime.work_stations import instrument_row, row_positions
+from roboassist_vla.safety.arbiter import Layer
+from roboassist_vla.sim.scene.operating_room import OperatingRoomConfig
+
+STANDBY_BACK_M = 0.7  # standby: this far behind the start station (clear of every table)
+
+
+def make_method(cfg: DeploymentConfig, procedure: Procedure) -> Method:
+    """The planner method ``cfg.method`` over ``procedure`` (same backend and agent options for all)."""
+    if cfg.method == "fsm":
+        return ScriptedFSM(procedure, config=cfg.agent)
+    backend = make_backend(cfg.backend)
+    if cfg.method == "reactive":
+        return ReactiveAgent(procedure, backend, cfg.agent)
+    policy = ReplanPolicy.FULL if cfg.method == "fullreplan" else ReplanPolicy.RESIDUAL
+    return RoboAssistAgent(procedure, backend, replace(cfg.agent, replanning=policy))
+
+
+def deployment_procedure(cfg: DeploymentConfig) -> Procedure:
+    """The configured procedure: its needs restricted to ``cfg.objects``, durations scaled."""
+    procedure = default_workflow().procedure(cfg.procedure)
+    return scaled(restrict(procedure, tuple(cfg.objects)), cfg.surgeon.time_scale)
+
+
+@dataclass
+class UpdateRecord:
+    """One request update: when it was accepted, the planning it caused, the tokens after it."""
+
+    time: float
+    order: tuple[str, ...]
+    latency_s: float | None = None  # wall clock, accepting the update -> the revised queue committed
+    tokens_after: int = 0
+
+
+@dataclass
+class DeploymentResult:
+    """What a run did; :mod:`.deploy_report` writes it up."""
+
+    cfg: DeploymentConfig
+    procedure: Procedure
+    required: list[str]
+    deliveries: list[tuple[str, str, float]]
+    success: bool
+    failure: str
+    sim_time_s: float
+    wall_time_s: float
+    budget_s: float
+    fell: bool
+    aborted: str | None
+    timeline: list[Any]
+    updates: list[UpdateRecord]
+    planning: list[tuple[float, PlanningCall]]
+    interventions: dict[str, int]
+    latches: int
+    utterances: list[tuple[float, str]]
+    cycles: int
+    frames: int = 0
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else math.inf
+
+
+class Deployment:
+    """One run of ``cfg``; :meth:`run` executes it. ``on_step`` (optional) is called after every
+    control period with the deployment (the Rerun logger hooks in here)."""
+
+    def __init__(self, cfg: DeploymentConfig, on_step: Callable[[Deployment], None] | None = None) -> None:
+        check_source(cfg.skills.source)
+        self.cfg = cfg
+        self.procedure = deployment_procedure(cfg)
+        self.objects = tuple(dict.fromkeys(n.obj for n in self.procedure.needs))
+        sterile = OperatingRoomConfig().tables.sterile_table
+        self.env = WorkflowEnv(
+            procedure=cfg.procedure, base=cfg.base, obs_type="state", arms="both", on_table=self.objects,
+            spawn=instrument_row(sterile, self.objects),
+        )  # fmt: skip
+        self.safety = BodySupervision(self.env, cfg.safety, cfg.l3)
+        self.method = make_method(cfg, self.procedure)
+        self.on_step = on_step
+        self.step_count = 0
+
+    def _standby(self) -> Pose2D:
+        s = self.env.station
+        return Pose2D(s.x - STANDBY_BACK_M * math.cos(s.yaw), s.y - STANDBY_BACK_M * math.sin(s.yaw), s.yaw)
+
+    def run(self, log: AgentLog | None = None) -> DeploymentResult:
+        cfg, env = self.cfg, self.env
+        wall = time.perf_counter()
+        obs, info = env.reset(seed=cfg.seed)
+        surgeon_cfg = SymbolicEpisodeConfig(
+            order_update=cfg.surgeon.order_update, update_target=cfg.surgeon.update_target,
+            update_window=cfg.surgeon.update_window, p_voice=cfg.surgeon.p_voice,
+            p_visual=cfg.surgeon.p_visual, p_false_positive=cfg.surgeon.p_false_positive,
+            confirm_after_s=cfg.surgeon.confirm_after_s,
+        )  # fmt: skip
+        self.surgeon = SimulatedSurgeon(env, self.procedure, cfg.seed, surgeon_cfg)
+        self.perception = PrivilegedPerception(env, self._standby())
+        ctx = SkillContext(env, cfg.skills.source, row_positions(self.objects), self._standby(), cfg.seed,
+                           cfg.skills.limits, on_handover=self.surgeon.on_handover)  # fmt: skip
+        self.executor = SkillExecutor(
+            ctx, lambda: self.perception.world(self.objects), lambda: self.safety.latched
+        )
+        self.surgeon.start()
+        budget = sum(s.duration_s[1] for s in self.procedure.stages) + cfg.budget_per_need_s * len(
+            self.procedure.needs
+        )
+        world = self.perception.world(self.objects)
+        state = self.method.initial_state(world, env.time)
+        if log is not None:
+            log.header(self.method.method, self.procedure.procedure_id, [n.obj for n in self.procedure.needs],
+                       world, env.time)  # fmt: skip
+        period = 1.0 / cfg.decision_hz
+        next_cycle, cycles = env.time, 0
+        resets = sorted(cfg.operator_reset_s)
+        updates: list[UpdateRecord] = []
+        planning: list[tuple[float, PlanningCall]] = []
+        self.state = state
+        fell = False
+        while env.time <= budget:
+            if resets and env.time >= resets[0]:
+                resets.pop(0)
+                self.safety.reset()
+            if env.time >= next_cycle - 1e-9:
+                next_cycle += period
+                cycles += 1
+                evidence, new_updates = self.surgeon.poll()
+                # The scene is perceived between skills: mid-skill, an object in transit is on no site and
+                # in no firm grasp; the executor's feedback carries the state each skill leaves.
+                idle = self.executor.idle
+                observations = Observations(
+                    env.time, evidence, new_updates, self.executor.take_feedback(),
+                    self.perception.world(self.objects) if idle else None, idle, not self.safety.latched,
+                )  # fmt: skip
+                result = self.method.step(state, observations)
+                state = self.state = result.state
+                for update in new_updates:
+                    updates.append(UpdateRecord(env.time, tuple(update.order)))
+                if result.planning:
+                    planning += [(env.time, c) for c in result.planning]
+                    pending = [u for u in updates if u.latency_s is None]
+                    for u in pending:
+                        u.latency_s = sum(c.latency_s for c in result.planning)
+                if log is not None:
+                    log.cycle(observations, result.commands, result.planning)
+                for command in result.commands:
+                    if isinstance(command, Dispatch):
+                        self.executor.dispatch(command.task, obs, info)
+                    elif isinstance(command, Interrupt):
+                        self.executor.interrupt(command.task_id, command.reason)
+            if self.surgeon.finished and self.executor.idle:
+                break
+            if getattr(state, "aborted", None) and self.executor.idle:
+                break
+            action = self.safety.filter(self.executor.action(obs, info))
+            obs, _, _, _, info = env.step(action)
+            self.step_count += 1
+            if self.on_step is not None:
+                self.on_step(self)
+            if info.get("fell"):
+                fell = True
+                break
+        for u in updates:
+            u.tokens_after = sum(c.tokens for t, c in planning if t >= u.time)
+        return self._result(state, budget, wall, fell, updates, planning, cycles)
+
+    def _result(self, state: Any, budget: float, wall: float, fell: bool, updates: list[UpdateRecord],
+                planning: list[tuple[float, PlanningCall]], cycles: int) -> DeploymentResult:  # fmt: skip
+        env, surgeon = self.env, self.surgeon
+        required = [n.obj for n in surgeon.required]
+        needs = [(n.obj, n.mode.value) for n in surgeon.required]
+        check = workflow_check(tuple(needs), env.deliveries)
+        failure = ""
+        gates = {n.obj: n.gated_by for n in surgeon.required}
+        early = [
+            d.object for d in env.deliveries if not all(surgeon.gate_done(g) for g in gates.get(d.object, ()))
+        ]
+        if fell:
+            failure = "the robot fell"
+        elif early:
+            failure = f"unplanned assistance: {', '.join(early)} delivered before its gate was met"
+        elif not check.success:
+            failure = f"deliveries {[d.object for d in env.deliveries]} vs required {required}"
+        elif env.time > budget:
+            failure = "over the task budget"
+        counts = {layer.name: 0 for layer in Layer}
+        for record in self.safety.log.records:
+            counts[record.layer.name] += 1
+        return DeploymentResult(
+            cfg=self.cfg, procedure=self.procedure, required=required,
+            deliveries=[(d.object, d.mode, d.time) for d in env.deliveries], success=not failure,
+            failure=failure, sim_time_s=env.time, wall_time_s=time.perf_counter() - wall, budget_s=budget,
+            fell=fell, aborted=getattr(state, "aborted", None), timeline=list(self.executor.timeline),
+            updates=updates, planning=planning, interventions=counts, latches=self.safety.latches,
+            utterances=list(surgeon.utterances), cycles=cycles,
+        )  # fmt: skip

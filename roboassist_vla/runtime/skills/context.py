@@ -1,0 +1,72 @@
+"""What every skill of one deployment shares: the env, the skill source, the scene's work places."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from roboassist_vla.control import Pose2D
+from roboassist_vla.envs.workflow import WorkflowEnv
+from roboassist_vla.planner.vocabulary import HANDOVER_SLOTS
+from roboassist_vla.runtime.work_stations import slot_area
+from roboassist_vla.safety.clearance import OrientedBox
+from roboassist_vla.sim.exceptions import ConfigError
+from roboassist_vla.sim.scene.tables import HANDOVER_TABLE, TableConfig
+
+
+@dataclass
+class SkillLimits:
+    """Time limits of a skill, simulated seconds (``act_call_s``: wall seconds per policy call)."""
+
+    navigate_s: float = 40.0
+    station_s: float = 12.0
+    settle_s: float = 0.5
+    act_s: float = 20.0
+    verify_s: float = 0.6
+    act_call_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name, value in vars(self).items():
+            if not value > 0.0:
+                raise ConfigError(f"skills.limits.{name}", value, "> 0")
+
+
+@dataclass
+class SkillContext:
+    """Shared by the skills of one run.
+
+    Attributes:
+        env: the workflow env (``arms="both"``).
+        source: the manipulation skills' policy source (:mod:`roboassist_vla.runtime.skill_sources`).
+        row: each object's nominal place along the sterile table's near edge (m from its middle).
+        standby: the standby pose (``retreat``'s goal).
+        seed: seeds each policy's episode draws (with a per-invocation counter).
+        on_handover: called with the object class when a handover's arm motion starts (the simulated
+            surgeon turns to receive it).
+    """
+
+    env: WorkflowEnv
+    source: str
+    row: dict[str, float]
+    standby: Pose2D
+    seed: int = 0
+    limits: SkillLimits = field(default_factory=SkillLimits)
+    on_handover: Callable[[str], None] | None = None
+    invocations: int = 0
+
+    def tables(self) -> dict[str, TableConfig]:
+        assert self.env.sample is not None, "reset the env first"
+        return dict(self.env.sample.tables)
+
+    def slot(self, site: str) -> OrientedBox:
+        """The target area of a handover-table slot site (``handover_table/slot_k``)."""
+        return slot_area(self.tables()[HANDOVER_TABLE], HANDOVER_SLOTS.index(site))
+
+    def steps(self, seconds: float) -> int:
+        return max(1, round(seconds / self.env.control_dt))
+
+    def next_seed(self) -> int:
+        self.invocations += 1
+        return int(np.random.SeedSequence([self.seed, self.invocations]).generate_state(1)[0])

@@ -1,0 +1,196 @@
+"""``grasp_<object>``, ``place`` and ``handover``: an expert policy driving the arms at a work station.
+
+Phases, each a few control periods:
+
+1. ``station``: step the base from where navigation left it to the work station of the per-skill env
+   (:mod:`roboassist_vla.runtime.work_stations`; for a grasp, computed from the object's position as
+   the simulation reports it), arms at the hold targets;
+2. ``settle``: base velocity zero until the gait has come to rest;
+3. ``act``: the policy of the configured source (:mod:`roboassist_vla.runtime.skill_sources`) runs
+   on an :class:`~roboassist_vla.runtime.expert_view.ExpertView`, base velocity zero, until it is
+   ``done`` or its time limit passes. A policy that raises, returns a non-finite or mis-shaped action,
+   or takes longer than ``limits.act_call_s`` of wall time for one call fails the skill; the executor
+   then holds the robot where it is;
+4. ``verify``: a short wait (a released object comes to rest), then the effect is checked on the
+   simulation: a grasp holds the object (hand contacts and nothing else, lifted
+   :data:`~roboassist_vla.envs.predicates.LIFT_HEIGHT` above where it lay); a place or a handover
+   delivered it by the env's own predicate (``env.deliveries``, the one that scores the run).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+
+from roboassist_vla.control import Pose2D
+from roboassist_vla.envs.predicates import LIFT_HEIGHT, GraspCheck, grasp_check
+from roboassist_vla.envs.tasks import GRASP_SPAWN
+from roboassist_vla.planner.robot_task import ParamValue
+from roboassist_vla.runtime.base_motion import WORK_STATION, BaseDrive, with_base
+from roboassist_vla.runtime.expert_view import ExpertView
+from roboassist_vla.runtime.skill import Skill, SkillTick
+from roboassist_vla.runtime.skill_sources import ExpertPolicy, make_policy
+from roboassist_vla.runtime.skills.context import SkillContext
+from roboassist_vla.runtime.work_stations import (
+    GRASP_GAP_M,
+    handover_station,
+    place_station,
+    station_bringing,
+)
+from roboassist_vla.safety.clearance import OrientedBox
+from roboassist_vla.sim.scene.objects import object_class
+from roboassist_vla.sim.scene.operating_room import table_station
+from roboassist_vla.sim.scene.tables import HANDOVER_TABLE, STERILE_TABLE
+
+
+class ManipulationSkill(Skill):
+    """``kind`` is ``"grasp"`` (of ``obj``), ``"place"`` or ``"handover"`` (of ``params["object"]``)."""
+
+    def __init__(
+        self, ctx: SkillContext, hold: Callable[[], np.ndarray], kind: str, obj: str | None = None
+    ) -> None:
+        self.ctx = ctx
+        self._hold = hold
+        self.kind = kind
+        self.name = f"grasp_{obj}" if kind == "grasp" else kind
+        self.obj = obj or ""
+        self.phase = "station"
+        self.steps = 0
+        self.policy: ExpertPolicy | None = None
+        self.view: ExpertView | None = None
+        self.area: OrientedBox | None = None
+        self.drive: BaseDrive | None = None
+        self._rest_z = 0.0
+        self._last = np.zeros(0)
+        self._held = 0
+
+    # ------------------------------------------------------------------------------- start
+    def start(self, params: Mapping[str, ParamValue], obs: dict[str, Any], info: dict[str, Any]) -> None:
+        if self.kind != "grasp":
+            self.obj = str(params["object"])
+        self.hand = str(params.get("hand", "right"))
+        env, tables = self.ctx.env, self.ctx.tables()
+        self.two_hand = object_class(self.obj).hands == 2
+        yaw_at = tables[STERILE_TABLE].yaw + np.pi / 2.0
+        if self.kind == "grasp":
+            xy = np.asarray(info["object_poses"][self.obj][:2], dtype=float)
+            self._rest_z = float(info["object_poses"][self.obj][2]) - 0.001
+            if self.two_hand:  # docked in front of it, as the per-skill task docks at the table
+                along = tables[STERILE_TABLE].rotation().T @ (xy - np.asarray(tables[STERILE_TABLE].center))
+                station = table_station(tables[STERILE_TABLE], GRASP_GAP_M, float(along[0]))
+            else:
+                station = station_bringing(GRASP_SPAWN, xy, yaw_at)
+        elif self.kind == "place":
+            self.area = self.ctx.slot(str(params["site"]))
+            station = place_station(self.area, tables[HANDOVER_TABLE])
+        else:
+            station = handover_station(env.surgeon)
+        self.station = station
+        self.drive = BaseDrive(Pose2D(station.x, station.y, station.yaw), [], WORK_STATION,
+                               self.ctx.limits.station_s)  # fmt: skip
+        self.phase, self.steps = "station", 0
+
+    # -------------------------------------------------------------------------------- tick
+    def tick(self, obs: dict[str, Any], info: dict[str, Any]) -> SkillTick:
+        self.steps += 1
+        limits = self.ctx.limits
+        if self.phase == "station":
+            return self._station()
+        if self.phase == "settle":
+            if self.steps >= self.ctx.steps(limits.settle_s):
+                self._enter("act")
+            return SkillTick.running(self._still(self._hold()))
+        if self.phase == "act":
+            return self._act(obs, info)
+        if self.steps >= self.ctx.steps(limits.verify_s):
+            return self._verify()
+        assert self.view is not None
+        return SkillTick.running(self._still(self._last))
+
+    def _enter(self, phase: str) -> None:
+        self.phase, self.steps = phase, 0
+
+    @staticmethod
+    def _still(action: np.ndarray) -> np.ndarray:
+        out = np.array(action, dtype=np.float64, copy=True)
+        out[-3:] = 0.0
+        return out
+
+    def _station(self) -> SkillTick:
+        env, drive = self.ctx.env, self.drive
+        assert drive is not None
+        if drive.arrived or (drive.timed_out(env.time) and drive.within_tolerance(env)):
+            self._enter("settle")
+            return SkillTick.running(self._still(self._hold()))
+        if drive.timed_out(env.time):
+            distance, heading = drive.errors(env)
+            return SkillTick.failed(f"work station not reached: {distance:.3f} m, {heading:.3f} rad off")
+        return SkillTick.running(with_base(self._hold(), drive.command(env)))
+
+    def _act(self, obs: dict[str, Any], info: dict[str, Any]) -> SkillTick:
+        ctx = self.ctx
+        try:
+            if self.policy is None:
+                if self.hand != "right" and not self.two_hand:
+                    return SkillTick.failed(
+                        f"{self.kind} with the {self.hand} hand: the experts use the right"
+                    )
+                self.view = ExpertView(ctx.env, self.obj, self.area)
+                self.policy = make_policy(ctx.source, self.kind, self.obj, self.view)
+                self.policy.reset(ctx.next_seed())
+                if self.kind == "handover" and ctx.on_handover is not None:
+                    ctx.on_handover(self.obj)
+            assert self.view is not None
+            started = time.perf_counter()
+            raw = self.policy.act(self.view.observation(obs), info)
+            elapsed = time.perf_counter() - started
+        except Exception as err:  # a policy that raises fails its skill; the run goes on
+            return SkillTick.failed(f"policy raised {type(err).__name__}: {err}")
+        action = np.asarray(raw, dtype=np.float64).reshape(-1)
+        if action.shape != (self.view.layout.action_dim,):
+            return SkillTick.failed(
+                f"policy action of shape {action.shape}, expected {self.view.layout.action_dim}"
+            )
+        if not np.all(np.isfinite(action)):
+            return SkillTick.failed("policy returned a non-finite action")
+        if elapsed > ctx.limits.act_call_s:
+            return SkillTick.failed(f"policy call took {elapsed:.2f} s (limit {ctx.limits.act_call_s} s)")
+        self._last = self.view.full_action(action, self._hold())
+        if self.policy.done or self._held_long_enough():
+            self._enter("verify")
+        elif self.steps >= ctx.steps(ctx.limits.act_s):
+            return SkillTick.failed(f"{self.name} did not finish in {ctx.limits.act_s:.0f} s")
+        return SkillTick.running(self._last)
+
+    def _grasp_check(self) -> GraspCheck:
+        env = self.ctx.env
+        body, geoms = env.object_ids(self.obj)
+        sides = ("left", "right") if self.two_hand else ("right",)
+        hands = np.concatenate([env.hand_geoms(s) for s in sides])
+        return grasp_check(env.data, body, geoms, hands, self._rest_z)
+
+    def _held_long_enough(self) -> bool:
+        """A grasp ends once the object has been held and lifted for ``limits.verify_s`` (a grasp
+        policy ends by holding, which has no end of its own)."""
+        if self.kind != "grasp":
+            return False
+        self._held = self._held + 1 if self._grasp_check().success else 0
+        return self._held >= self.ctx.steps(self.ctx.limits.verify_s)
+
+    def _verify(self) -> SkillTick:
+        env = self.ctx.env
+        if self.kind == "grasp":
+            check = self._grasp_check()
+            if check.success:
+                return SkillTick.succeeded(f"holding the {self.obj} {check.lift:.3f} m up")
+            return SkillTick.failed(
+                f"not held: lift {check.lift:.3f} m (needs {LIFT_HEIGHT}), hand contact "
+                f"{check.touches_hand}, other contacts {check.other_contacts}"
+            )
+        mode = next((d.mode for d in env.deliveries if d.object == self.obj), None)
+        if mode == self.kind:
+            return SkillTick.succeeded(f"{self.obj} delivered ({mode})")
+        return SkillTick.failed(f"{self.obj} not delivered by the env's predicate (found: {mode})")

@@ -1,0 +1,124 @@
+"""Where the deployment puts things and where the robot stands to work on them (world frame, m, rad).
+
+- The *instrument row*: the procedure's objects lie in a row along the sterile table's near edge,
+  each inside the reach of a station in front of it (the way a scrub nurse lays out a back table),
+  at the same place relative to that station as in the per-skill grasp task
+  (:data:`~roboassist_vla.envs.tasks.GRASP_SPAWN`, ``BIMANUAL_GRASP_SPAWN``), with the same jitter.
+- A *work station*: the base pose from which a skill's expert works, the same relative to its object,
+  place target or handover zone as the per-skill env's station (``station_reaching`` for a one-hand
+  grasp, the docked table station for a two-hand one, ``PlaceEnv``'s and ``HandoverEnv``'s stations).
+- The handover table's *slots* (the planner's ``handover_table/slot_k``): place target areas along
+  the table, the middle one the per-skill place task's target area.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from roboassist_vla.envs.tasks import (
+    _BIMANUAL_JITTER,
+    _GRASP_JITTER,
+    BIMANUAL_CLEAR_RADIUS,
+    BIMANUAL_GRASP_SPAWN,
+    GRASP_SPAWN,
+    PLACE_TARGET_CENTER,
+    PLACE_TARGET_HALF,
+    HandoverEnv,
+)
+from roboassist_vla.safety.clearance import OrientedBox
+from roboassist_vla.sim.scene.objects import object_class
+from roboassist_vla.sim.scene.operating_room import Station, station_reaching, table_station
+from roboassist_vla.sim.scene.randomization import SpawnRegion
+from roboassist_vla.sim.scene.surgeon import Surgeon
+from roboassist_vla.sim.scene.tables import STERILE_TABLE, TableConfig
+
+GRASP_GAP_M = 0.2  # pelvis to table edge when grasping (the per-skill grasp task's station distance)
+ROW_SPACING_M = 0.24  # between neighbouring one-hand objects' row positions along the edge
+SLOT_SPACING_M = 0.26  # between the handover table's slots along its length
+# navigate(operating_table) stops this far behind the handover station, facing the surgeon: the
+# handover's own short step in is the part of the approach that is slowed most by L1.
+HANDOVER_STAGING_M = 0.6
+
+
+def row_positions(objects: tuple[str, ...]) -> dict[str, float]:
+    """Each object's place along the sterile table's near edge (m from the edge's middle, table x):
+    two-hand classes at the ends (they need room for both hands), one-hand classes between them."""
+    two = [o for o in objects if object_class(o).hands == 2]
+    one = [o for o in objects if object_class(o).hands != 2]
+    along = {o: (k - (len(one) - 1) / 2.0) * ROW_SPACING_M for k, o in enumerate(one)}
+    edge = (len(one) - 1) / 2.0 * ROW_SPACING_M + 0.36
+    for k, o in enumerate(two):
+        along[o] = edge if k % 2 else -edge
+    return along
+
+
+def grasp_station(table: TableConfig, obj: str, along: float) -> Station:
+    """The station from which the robot grasps ``obj`` lying at row position ``along`` (nominal)."""
+    if object_class(obj).hands == 2:
+        # Docked centred in front of it: the two-hand grasp has no reach to spare.
+        nominal = table_station(table, GRASP_GAP_M, along)
+        return Station(nominal.x, nominal.y, nominal.yaw)
+    return station_bringing(GRASP_SPAWN, row_point(table, obj, along), table.yaw + math.pi / 2.0)
+
+
+def station_bringing(local_xy: tuple[float, float], target_xy: np.ndarray, yaw: float) -> Station:
+    """The base pose of heading ``yaw`` that puts the robot-frame point ``local_xy`` (forward, left; m)
+    over ``target_xy`` (world, m)."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    x, y = local_xy
+    return Station(float(target_xy[0] - (c * x - s * y)), float(target_xy[1] - (s * x + c * y)), yaw)
+
+
+def row_point(table: TableConfig, obj: str, along: float) -> np.ndarray:
+    """The nominal (x, y) of ``obj``'s row position: as far in front of its grasp station as the per-skill
+    grasp task puts its target."""
+    spot = BIMANUAL_GRASP_SPAWN if object_class(obj).hands == 2 else GRASP_SPAWN
+    return np.asarray(table_station(table, GRASP_GAP_M, along).to_world(spot), dtype=float)
+
+
+def instrument_row(table: TableConfig, objects: tuple[str, ...]) -> dict[str, SpawnRegion]:
+    """Spawn regions of ``objects`` along the sterile ``table``'s near edge (see the module docstring)."""
+    regions = {}
+    for obj, along in row_positions(objects).items():
+        centre = tuple(float(v) for v in row_point(table, obj, along))
+        cls = object_class(obj)
+        if cls.hands == 2:
+            c, s = abs(math.cos(table.yaw)), abs(math.sin(table.yaw))
+            fwd, left = _BIMANUAL_JITTER  # (toward the table, along it) of the robot facing it
+            half = (c * left + s * fwd, s * left + c * fwd)
+            regions[obj] = SpawnRegion(STERILE_TABLE, centre, half, squared_yaw=cls.squared_yaw,
+                                       clear_radius=BIMANUAL_CLEAR_RADIUS[obj])  # fmt: skip
+        else:
+            regions[obj] = SpawnRegion(STERILE_TABLE, centre, _GRASP_JITTER)
+    return regions
+
+
+def slot_area(table: TableConfig, slot: int) -> OrientedBox:
+    """The handover table's slot ``slot`` (0, 1, 2) as a target area (world frame)."""
+    x, y = PLACE_TARGET_CENTER
+    centre = table.to_world((x + (slot - 1) * SLOT_SPACING_M, y))
+    return OrientedBox(centre, np.asarray(PLACE_TARGET_HALF), table.yaw)
+
+
+def place_station(area: OrientedBox, table: TableConfig) -> Station:
+    """The station from which the right hand places into ``area`` (the per-skill place task's)."""
+    return station_reaching(np.asarray(area.center), table.yaw + math.pi / 2.0)
+
+
+def handover_station(surgeon: Surgeon) -> Station:
+    """The station from which the right hand hands over into the surgeon's handover zone (the
+    per-skill handover task's: facing the surgeon, the hand's reach point ``STANDOFF`` short of the
+    zone centre)."""
+    zone = surgeon.handover_zone()
+    heading = np.array([math.cos(zone.yaw), math.sin(zone.yaw)])
+    target = np.asarray(zone.center[:2]) + heading * HandoverEnv.STANDOFF
+    return station_reaching(target, zone.yaw + math.pi)
+
+
+def handover_staging(surgeon: Surgeon) -> Station:
+    """Where ``navigate(operating_table)`` ends: :data:`HANDOVER_STAGING_M` behind the handover station."""
+    st = handover_station(surgeon)
+    back = HANDOVER_STAGING_M
+    return Station(st.x - back * math.cos(st.yaw), st.y - back * math.sin(st.yaw), st.yaw)
