@@ -14,6 +14,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "roboassist_vla.scripts.demo",
         "the main job: build the G1, render every camera, record a Rerun file",
     ),
+    "deploy": (
+        "roboassist_vla.scripts.deploy",
+        "Algorithm 1 on the walking G1: planner, skills and safety run a procedure (rrd, log, report)",
+    ),
     "info": ("roboassist_vla.scripts.info", "versions, render backend, model sizes"),
     "views": ("roboassist_vla.scripts.views", "pictures of a task's scene from every camera (PNG)"),
     "assets": ("roboassist_vla.scripts.fetch_assets", "fetch the G1 model and build decimated meshes"),

@@ -16,13 +16,12 @@ def _run(*args: str, cwd=None) -> subprocess.CompletedProcess:
     )  # fmt: skip
 
 
-def test_demo_renders_every_camera_to_png(tmp_path):
+def test_demo_renders_every_camera_and_runs_the_deployment(tmp_path):
     out = tmp_path / "views"
     result = _run(
         "demo", f"--output_dir={out}", "--render.width=96", "--render.height=72",
-        "--episode.walk_timeout_s=1.0", "--episode.approach_timeout_s=0.5", "--episode.log_every_ticks=10",
-        "--episode.render.width=64", "--episode.render.height=48",
-        "--handover.timeout_s=2.0", "--handover.render.width=64", "--handover.render.height=48",
+        "--deploy.base=kinematic", "--deploy.max_sim_s=1.5", "--deploy.rerun.every_s=0.5",
+        "--deploy.rerun.width=64", "--deploy.rerun.height=48",
     )  # fmt: skip
     assert result.returncode == 0, result.stderr
     for camera in ("global", "head", "left_wrist", "right_wrist"):
@@ -31,15 +30,18 @@ def test_demo_renders_every_camera_to_png(tmp_path):
         assert image.std() > 3.0
     assert cv2.imread(str(out / "views.png")).shape == (144, 192, 3)
     assert "MUJOCO_GL=" in result.stdout and "nu=41" in result.stdout
-    rows = logged_rows(out / "demo.rrd")
-    # 1.5 s of episode at 50 Hz, one frame every 10 ticks: 8 frames (the first leg starts a path).
+    # 1.5 s of deployment, one frame every 0.5 s of simulated time.
+    rows = logged_rows(out / "deploy" / "deploy.rrd")
     frames = rows["/cameras/global"]
-    assert 6 <= frames <= 8
+    assert 3 <= frames <= 4
     for stream in ("/cameras/head", "/cameras/right_wrist", "/robot/joints/right_elbow_joint/q",
                    "/safety/l1/clearance_m", "/safety/l1/alpha", "/robot/base"):  # fmt: skip
         assert rows[stream] == frames, stream
-    report = (out / "report.md").read_text()
-    assert "| to the handover table |" in report and "robot fell: no" in report
+    assert rows["/skills/timeline"] + rows["/skills/running"] >= 1
+    report = (out / "deploy" / "report.md").read_text()
+    assert "## Outcome: FAILURE" in report and "stopped at max_sim_s=1.5" in report and "## Missing" in report
+    assert (out / "deploy" / "agent_log.jsonl").read_text().count("\n") >= 5
+    assert "outcome: FAILURE" in result.stdout
 
 
 def test_info_prints_versions_and_model_sizes():

@@ -133,6 +133,7 @@ class WorkflowEnv(RoboAssistEnv):
         self._staged_at_start: set[str] = set()
         self._held_steps: dict[str, int] = {}  # per object: steps in the surgeon's hand so far
         self._both_hands = np.concatenate([self.hand_geoms("left"), self.hand_geoms("right")])
+        self._base_velocity = (0.0, 0.0, 0.0)  # the kinematic base's commanded (vx, vy, wz)
         # Walking base: what runs each 50 Hz tick (default: the controller itself; a runtime puts its
         # safety supervision here, which then calls the controller).
         self.body_step: Callable[[mujoco.MjData, WholeBodyCommand], object] | None = None
@@ -195,15 +196,11 @@ class WorkflowEnv(RoboAssistEnv):
             self._command = replace(command, base_velocity=VelocityCommand(vx, vy, wz))
             return
         self._command = command
-        x, y, yaw = self.base_pose()
-        c, s = math.cos(yaw), math.sin(yaw)
-        dt = self.control_dt
-        self.station = Station(x + dt * (c * vx - s * vy), y + dt * (s * vx + c * vy), yaw + dt * wz)
-        set_base_pose(self.model, self.data, self.station)
+        self._base_velocity = (vx, vy, wz)
 
     def _simulate(self, n_steps: int) -> None:
         if not isinstance(self.controller, WholeBodyController):
-            super()._simulate(n_steps)
+            self._simulate_kinematic(n_steps)
             return
         # Whole 50 Hz policy ticks only; the remainder carries over to the next control period.
         decimation = self.controller.policy.decimation
@@ -219,6 +216,20 @@ class WorkflowEnv(RoboAssistEnv):
             self._pending_steps -= decimation
         self.time = float(self.data.time)
 
+    def _simulate_kinematic(self, n_steps: int) -> None:
+        """Move the mocap pelvis along the commanded velocity a physics step at a time: moved once per
+        control period, a held object is jolted by the hand's 1-2 cm jump and drops."""
+        vx, vy, wz = self._base_velocity
+        dt = self.model.opt.timestep
+        for _ in range(n_steps):
+            if vx or vy or wz:
+                x, y, yaw = self.base_pose()
+                c, s = math.cos(yaw), math.sin(yaw)
+                self.station = Station(x + dt * (c * vx - s * vy), y + dt * (s * vx + c * vy), yaw + dt * wz)
+                set_base_pose(self.model, self.data, self.station)
+            self.controller.step(self.data, self._command, 1)
+        self.time += n_steps * dt
+
     def step(self, action: np.ndarray):
         if self.fell:
             raise ConfigError(
@@ -233,6 +244,7 @@ class WorkflowEnv(RoboAssistEnv):
 
     # ---------------------------------------------------------------------------- success
     def _after_reset(self, sample: EpisodeSample) -> None:
+        self._base_velocity = (0.0, 0.0, 0.0)
         self.deliveries = []
         self._violated = False
         self._held_steps = {}

@@ -17,13 +17,14 @@ from roboassist_vla.control import BaseState, NavigationConfig, PathFollower, Po
 from roboassist_vla.envs.workflow import WorkflowEnv
 
 # Arrival at a table's approach pose (navigation) and at a work station (the few-cm step in before an
-# arm skill: the expert's reach leaves ~4 cm to spare around its per-skill start). The follower stops
+# arm skill: the grasp spot is at the edge of the right arm's reach, and 1-2 cm further back the side
+# wrap knocks the bottle over). The follower stops
 # each axis inside half the tolerance and holds inside ``stop_band`` of it: a band >= 1/sqrt(2) holds
 # wherever both axes have stopped (with 0.5, a kinematic base stopping at 1.3 cm on both axes waits
 # forever at 1.8 cm).
 NAVIGATION = NavigationConfig(settle_ticks=30, stop_band=0.75)
 WORK_STATION = NavigationConfig(
-    settle_ticks=10, position_tolerance=0.025, heading_tolerance=math.radians(3.0), max_speed=0.3,
+    settle_ticks=10, position_tolerance=0.012, heading_tolerance=math.radians(2.0), max_speed=0.3,
     stop_band=0.75,
 )  # fmt: skip
 
@@ -42,8 +43,15 @@ def pose_of(env: WorkflowEnv) -> Pose2D:
     return Pose2D(s.x, s.y, s.yaw)
 
 
+# Acceleration limits of the commanded base velocity (m/s², rad/s²): a step change of the command is
+# a jolt to an object held in the hand (a kinematic base follows it at once, dropping the object).
+MAX_ACCEL = 0.6
+MAX_YAW_ACCEL = 1.5
+
+
 class BaseDrive:
-    """Follow ``waypoints`` to ``goal`` within ``timeout_s`` (simulated seconds from the first step)."""
+    """Follow ``waypoints`` to ``goal`` within ``timeout_s`` (simulated seconds from the first step),
+    the command rate-limited by :data:`MAX_ACCEL` and :data:`MAX_YAW_ACCEL`."""
 
     def __init__(
         self,
@@ -55,6 +63,7 @@ class BaseDrive:
         self.follower = PathFollower(goal, waypoints, replace(cfg))
         self.timeout_s = timeout_s
         self.started: float | None = None
+        self._last = VelocityCommand(0.0, 0.0, 0.0)
 
     @property
     def arrived(self) -> bool:
@@ -66,7 +75,15 @@ class BaseDrive:
     def command(self, env: WorkflowEnv) -> VelocityCommand:
         if self.started is None:
             self.started = env.time
-        return self.follower.command(base_state(env))
+        v = self.follower.command(base_state(env))
+        dv, dw = MAX_ACCEL * env.control_dt, MAX_YAW_ACCEL * env.control_dt
+        last = self._last
+        self._last = VelocityCommand(
+            last.vx + float(np.clip(v.vx - last.vx, -dv, dv)),
+            last.vy + float(np.clip(v.vy - last.vy, -dv, dv)),
+            last.yaw_rate + float(np.clip(v.yaw_rate - last.yaw_rate, -dw, dw)),
+        )
+        return self._last
 
     def errors(self, env: WorkflowEnv) -> tuple[float, float]:
         return self.follower.errors(base_state(env))

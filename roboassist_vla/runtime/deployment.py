@@ -165,7 +165,8 @@ class Deployment:
         planning: list[tuple[float, PlanningCall]] = []
         self.state = state
         fell = False
-        while env.time <= budget:
+        end = min(budget, cfg.max_sim_s) if cfg.max_sim_s > 0.0 else budget
+        while env.time <= end:
             if resets and env.time >= resets[0]:
                 resets.pop(0)
                 self.safety.reset()
@@ -229,6 +230,8 @@ class Deployment:
             failure = f"unplanned assistance: {', '.join(early)} delivered before its gate was met"
         elif not check.success:
             failure = f"deliveries {[d.object for d in env.deliveries]} vs required {required}"
+            if 0.0 < self.cfg.max_sim_s < budget and env.time >= self.cfg.max_sim_s:
+                failure += f" (stopped at max_sim_s={self.cfg.max_sim_s} s)"
         elif env.time > budget:
             failure = "over the task budget"
         counts = {layer.name: 0 for layer in Layer}

@@ -73,6 +73,8 @@ class DeploymentConfig:
     decision_hz: float = 5.0
     # Task budget: Σ stage max durations + this many seconds per need (the paper's success definition).
     budget_per_need_s: float = 75.0
+    # Stop after this much simulated time (s) even if the budget is not spent (0: no such limit).
+    max_sim_s: float = 0.0
     # Simulated times (s) at which the operator presses the L3 reset.
     operator_reset_s: tuple[float, ...] = ()
     l3: bool = True

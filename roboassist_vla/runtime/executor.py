@@ -19,13 +19,11 @@ from typing import Any
 
 import numpy as np
 
-from roboassist_vla.envs.base import READY_POSE
-from roboassist_vla.envs.workflow import WorkflowEnv
 from roboassist_vla.planner.observations import TaskFeedback
 from roboassist_vla.planner.robot_task import RobotTask, TaskStatus
 from roboassist_vla.planner.world_state import Literal, WorldState
 from roboassist_vla.runtime.skill import Skill, SkillStatus
-from roboassist_vla.runtime.skills.context import SkillContext
+from roboassist_vla.runtime.skills.context import SkillContext, ready_action
 from roboassist_vla.runtime.skills.library import build_skill
 
 
@@ -40,15 +38,6 @@ class SkillRecord:
     end: float
     status: str
     detail: str
-
-
-def ready_action(env: WorkflowEnv) -> np.ndarray:
-    """Both arms in the ready pose, hands open, base still (the workflow env's layout)."""
-    action = np.zeros(env.action_space.shape, dtype=np.float64)
-    for i, joint in enumerate(env.layout.arm_joints()):
-        side = i // 7
-        action[13 * side + i % 7] = READY_POSE.get(joint, 0.0)
-    return action
 
 
 def effect_mismatch(task: RobotTask, world: WorldState) -> str:

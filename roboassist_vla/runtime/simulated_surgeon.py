@@ -3,7 +3,8 @@
 The stochastic part is the symbolic simulator's surgeon
 (:func:`~roboassist_vla.planner.symbolic_episode.draw_episode`, same seed ⇒ same episode): each
 stage's duration (with overruns), whether and how late the completion is said and seen, a false
-detection contradicted shortly after, and the time and permutation of one request-order update. Here it drives the physical world:
+detection contradicted shortly after, and the time and permutation of one request-order update.
+Here it drives the physical world:
 
 - stage k starts when stage k-1 is complete and all of its needs are delivered (the env's predicate);
 - evidence arrives as a speech recognizer and an event detector would deliver it: utterance text (one

@@ -55,7 +55,10 @@ def row_positions(objects: tuple[str, ...]) -> dict[str, float]:
 
 
 def grasp_station(table: TableConfig, obj: str, along: float) -> Station:
-    """The station from which the robot grasps ``obj`` lying at row position ``along`` (nominal)."""
+    """The station from which the robot grasps ``obj`` of the row position ``along`` on ``table`` (this
+    episode's pose): where the per-skill grasp task's station stands relative to its spawn region.
+    (Centring the station on the object as it lies instead, measured: the bottle knocked over, the
+    instrument never lifted; the experts are tuned to their task's start distribution.)"""
     if object_class(obj).hands == 2:
         # Docked centred in front of it: the two-hand grasp has no reach to spare.
         nominal = table_station(table, GRASP_GAP_M, along)

@@ -1,49 +1,49 @@
-"""`roboassist demo`, the main job at this stage of the project.
+"""`roboassist demo`, the main job: the deployment of the policy stack on the paper's example.
 
 1. Builds the G1 with Inspire hands on the bare stage and renders every camera to PNG.
-2. Runs the approach episode in the operating room (:mod:`roboassist_vla.runtime.approach_episode`):
-   the RL locomotion policy walks the G1 from the sterile table to the handover table, then toward
-   the surgeon with a goal inside Ω_op, every command through the safety arbiter (the L3 runtime
-   supervisor and L1 navigation regulation); the cameras, joints, base path, L1's clearance, α and
-   speeds and L3's latch go to a Rerun recording, the numbers to a short report.
-3. Runs the handover episode (:mod:`roboassist_vla.runtime.handover_episode`): the scripted handover
-   expert at the handover table through L3 + L2 (the learned monitor on rendered frames, the geometric
-   monitor logged as ground truth); the surgeon's hand flinches once, L2 interrupts, backs off and
-   resumes. Logged to the same recording under ``handover/`` on its own timelines, and a report section.
-
-It grows into the full deployment demo (planner, experts, all safety layers) as those parts land.
+2. Runs ``roboassist deploy`` (:mod:`roboassist_vla.scripts.deploy`) on the paper's example
+   procedure: minor excision, where the surgeon's disinfection gates the surgical instrument and the
+   gauze; one request-order update swaps them; the walking G1 fetches each from the sterile table
+   and hands it over under L3 and L1, with the RoboAssist agent deciding. Prints the outcome by the
+   paper's success definition and writes ``deploy.rrd``, ``agent_log.jsonl`` and ``report.md``.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import draccus
 import numpy as np
 
 from roboassist_vla.paths import outputs_root
-from roboassist_vla.runtime.approach_episode import ApproachEpisodeConfig
-from roboassist_vla.runtime.handover_episode import HandoverEpisodeConfig
+from roboassist_vla.runtime.deployment_config import DeploymentConfig
 from roboassist_vla.sim.rendering import RenderConfig
 from roboassist_vla.sim.robot import G1Config
 
 
+def paper_example() -> DeploymentConfig:
+    """The paper's example: disinfection gates the instrument and the gauze; one order update."""
+    cfg = DeploymentConfig(procedure="minor_excision", objects=("surgical_instrument", "gauze"),
+                           output_dir=outputs_root() / "demo", run_name="deploy")  # fmt: skip
+    cfg.surgeon.time_scale = 0.3
+    # The update lands while the first delivery is being prepared (after 10-40 % of the stages).
+    cfg.surgeon.update_window = (0.1, 0.4)
+    return cfg
+
+
 @dataclass
 class DemoConfig:
-    """``robot``/``render``: the stage views; ``episode``: the approach episode and ``handover``
-    the supervised handover episode (``run_episode=false`` / ``run_handover=false`` skip them)."""
+    """``robot``/``render``: the stage views; ``deploy``: the deployment (``run_deploy=false`` skips it)."""
 
     output_dir: Path = field(default_factory=lambda: outputs_root() / "demo")
     robot: G1Config = field(default_factory=lambda: G1Config(floating_base=False))
     render: RenderConfig = field(default_factory=RenderConfig)
-    episode: ApproachEpisodeConfig = field(default_factory=ApproachEpisodeConfig)
-    handover: HandoverEpisodeConfig = field(default_factory=HandoverEpisodeConfig)
+    deploy: DeploymentConfig = field(default_factory=paper_example)
     # Last on purpose: draccus 0.11 fails reading the docstring of a nested config that ends a class.
-    run_episode: bool = True
-    run_handover: bool = True
+    run_deploy: bool = True
 
 
 def contact_sheet(images: Sequence[np.ndarray], columns: int = 2) -> np.ndarray:
@@ -97,32 +97,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     data = mujoco.MjData(model)
     apply_pose(model, data, ARMS_FORWARD)
     render_views(model, names, data, cfg)
-    if cfg.run_episode or cfg.run_handover:
-        run_episode(cfg)
+    if cfg.run_deploy:
+        run_deployment(cfg)
     return 0
 
 
-def run_episode(cfg: DemoConfig) -> None:
-    """The approach and handover episodes, recorded to ``demo.rrd`` and summarised in ``report.md``."""
-    from roboassist_vla.runtime.approach_episode import report_markdown, run_approach_episode
-    from roboassist_vla.runtime.handover_episode import report_section, run_handover_episode
-    from roboassist_vla.viz import RolloutLogger
+def run_deployment(cfg: DemoConfig) -> None:
+    """The deployment of :func:`paper_example` (or ``cfg.deploy``), printed and written to disk."""
+    from roboassist_vla.runtime.deploy_report import report_markdown
+    from roboassist_vla.scripts.deploy import run
 
-    episode = cfg.episode
-    rrd = cfg.output_dir / "demo.rrd"
-    text = "# RoboAssist demo\n"
-    with RolloutLogger(rrd_path=rrd, recording_id=f"demo-seed{episode.seed}", cameras=episode.cameras) as log:
-        if cfg.run_episode:
-            print(f"approach episode (seed {episode.seed}): sterile -> handover table -> toward the surgeon")
-            report = run_approach_episode(episode, log)
-            text = report_markdown(report, episode, {"rerun recording": f"`{rrd}` (view with `rerun {rrd}`)"})
-            print(text)
-        if cfg.run_handover:
-            handover = cfg.handover
-            print(f"handover episode (seed {handover.seed}): L3 + L2 (learned), the surgeon's hand flinches")
-            section = report_section(run_handover_episode(handover, log), handover)
-            text += section
-            print(section)
-    (cfg.output_dir / "report.md").write_text(text)
-    print(f"  rerun recording -> {rrd}  ({rrd.stat().st_size / 1e6:.1f} MB)")
-    print(f"  report          -> {cfg.output_dir / 'report.md'}")
+    d = replace(cfg.deploy, output_dir=cfg.output_dir)
+    print(f"deployment: {d.procedure} {list(d.objects)}, seed {d.seed}, {d.method}, {d.base} base")
+    t = time.perf_counter()
+    result = run(d)
+    print(report_markdown(result))
+    out = d.output_dir / d.name
+    print(f"outcome: {'SUCCESS' if result.success else 'FAILURE: ' + result.failure} "
+          f"({time.perf_counter() - t:.0f} s wall)")  # fmt: skip
+    print(f"  rerun recording -> {out / 'deploy.rrd'}\n  agent log       -> {out / 'agent_log.jsonl'}")
+    print(f"  report          -> {out / 'report.md'}")

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from roboassist_vla.control import Pose2D
+from roboassist_vla.envs.base import READY_POSE
 from roboassist_vla.envs.workflow import WorkflowEnv
 from roboassist_vla.planner.vocabulary import HANDOVER_SLOTS
 from roboassist_vla.runtime.work_stations import slot_area
@@ -70,3 +71,12 @@ class SkillContext:
     def next_seed(self) -> int:
         self.invocations += 1
         return int(np.random.SeedSequence([self.seed, self.invocations]).generate_state(1)[0])
+
+
+def ready_action(env: WorkflowEnv) -> np.ndarray:
+    """Both arms in the ready pose, hands open, base still (the workflow env's layout)."""
+    action = np.zeros(env.action_space.shape, dtype=np.float64)
+    for i, joint in enumerate(env.layout.arm_joints()):
+        side = i // 7
+        action[13 * side + i % 7] = READY_POSE.get(joint, 0.0)
+    return action

@@ -3,8 +3,9 @@
 Phases, each a few control periods:
 
 1. ``station``: step the base from where navigation left it to the work station of the per-skill env
-   (:mod:`roboassist_vla.runtime.work_stations`; for a grasp, computed from the object's position as
-   the simulation reports it), arms at the hold targets;
+   (:mod:`roboassist_vla.runtime.work_stations`: for a grasp, the station in front of the object's
+   place in the instrument row, as the per-skill grasp task's station is in front of its spawn
+   region), arms at the hold targets;
 2. ``settle``: base velocity zero until the gait has come to rest;
 3. ``act``: the policy of the configured source (:mod:`roboassist_vla.runtime.skill_sources`) runs
    on an :class:`~roboassist_vla.runtime.expert_view.ExpertView`, base velocity zero, until it is
@@ -27,22 +28,19 @@ import numpy as np
 
 from roboassist_vla.control import Pose2D
 from roboassist_vla.envs.predicates import LIFT_HEIGHT, GraspCheck, grasp_check
-from roboassist_vla.envs.tasks import GRASP_SPAWN
 from roboassist_vla.planner.robot_task import ParamValue
 from roboassist_vla.runtime.base_motion import WORK_STATION, BaseDrive, with_base
 from roboassist_vla.runtime.expert_view import ExpertView
 from roboassist_vla.runtime.skill import Skill, SkillTick
 from roboassist_vla.runtime.skill_sources import ExpertPolicy, make_policy
-from roboassist_vla.runtime.skills.context import SkillContext
+from roboassist_vla.runtime.skills.context import SkillContext, ready_action
 from roboassist_vla.runtime.work_stations import (
-    GRASP_GAP_M,
+    grasp_station,
     handover_station,
     place_station,
-    station_bringing,
 )
 from roboassist_vla.safety.clearance import OrientedBox
 from roboassist_vla.sim.scene.objects import object_class
-from roboassist_vla.sim.scene.operating_room import table_station
 from roboassist_vla.sim.scene.tables import HANDOVER_TABLE, STERILE_TABLE
 
 
@@ -66,6 +64,7 @@ class ManipulationSkill(Skill):
         self._rest_z = 0.0
         self._last = np.zeros(0)
         self._held = 0
+        self._from = np.zeros(0)
 
     # ------------------------------------------------------------------------------- start
     def start(self, params: Mapping[str, ParamValue], obs: dict[str, Any], info: dict[str, Any]) -> None:
@@ -74,15 +73,10 @@ class ManipulationSkill(Skill):
         self.hand = str(params.get("hand", "right"))
         env, tables = self.ctx.env, self.ctx.tables()
         self.two_hand = object_class(self.obj).hands == 2
-        yaw_at = tables[STERILE_TABLE].yaw + np.pi / 2.0
         if self.kind == "grasp":
-            xy = np.asarray(info["object_poses"][self.obj][:2], dtype=float)
-            self._rest_z = float(info["object_poses"][self.obj][2]) - 0.001
-            if self.two_hand:  # docked in front of it, as the per-skill task docks at the table
-                along = tables[STERILE_TABLE].rotation().T @ (xy - np.asarray(tables[STERILE_TABLE].center))
-                station = table_station(tables[STERILE_TABLE], GRASP_GAP_M, float(along[0]))
-            else:
-                station = station_bringing(GRASP_SPAWN, xy, yaw_at)
+            pose = info["object_poses"][self.obj]
+            self._rest_z = float(pose[2]) - 0.001
+            station = grasp_station(tables[STERILE_TABLE], self.obj, self.ctx.row[self.obj])
         elif self.kind == "place":
             self.area = self.ctx.slot(str(params["site"]))
             station = place_station(self.area, tables[HANDOVER_TABLE])
@@ -100,15 +94,25 @@ class ManipulationSkill(Skill):
         if self.phase == "station":
             return self._station()
         if self.phase == "settle":
+            # A grasp starts from the per-skill task's start: arms ready, hands open (the expert's IK
+            # steps from the arm's posture; after a failed try that posture is anywhere).
+            hold = self._hold() if self.kind != "grasp" else self._toward_ready(self.steps)
             if self.steps >= self.ctx.steps(limits.settle_s):
                 self._enter("act")
-            return SkillTick.running(self._still(self._hold()))
+            return SkillTick.running(self._still(hold))
         if self.phase == "act":
             return self._act(obs, info)
         if self.steps >= self.ctx.steps(limits.verify_s):
             return self._verify()
         assert self.view is not None
         return SkillTick.running(self._still(self._last))
+
+    def _toward_ready(self, step: int) -> np.ndarray:
+        """The hold action blended toward the ready action, all the way at the end of ``settle``."""
+        u = min(1.0, step / self.ctx.steps(self.ctx.limits.settle_s))
+        if step <= 1:
+            self._from = np.array(self._hold(), dtype=np.float64, copy=True)
+        return (1.0 - u) * self._from + u * ready_action(self.ctx.env)
 
     def _enter(self, phase: str) -> None:
         self.phase, self.steps = phase, 0
@@ -162,7 +166,14 @@ class ManipulationSkill(Skill):
         if self.policy.done or self._held_long_enough():
             self._enter("verify")
         elif self.steps >= ctx.steps(ctx.limits.act_s):
-            return SkillTick.failed(f"{self.name} did not finish in {ctx.limits.act_s:.0f} s")
+            phase = getattr(self.policy, "phase", "?")
+            detail = f"{self.name} did not finish in {ctx.limits.act_s:.0f} s (phase {phase}"
+            if self.kind == "grasp":
+                c = self._grasp_check()
+                detail += (
+                    f"; lift {c.lift:.3f} m, hand contact {c.touches_hand}, other contacts {c.other_contacts}"
+                )
+            return SkillTick.failed(detail + ")")
         return SkillTick.running(self._last)
 
     def _grasp_check(self) -> GraspCheck:

@@ -1,0 +1,115 @@
+"""``report.md`` of a deployment: outcome by the paper's definition, planning, safety, skills, timing."""
+
+from __future__ import annotations
+
+from collections import Counter
+
+from roboassist_vla.runtime.deployment import DeploymentResult
+
+# What this runtime does not do yet; printed in every report so that no reader mistakes it for done.
+MISSING = (
+    "transport of a grasped object: the scripted grasps do not survive the walk (the side wrap holds by the "
+    "palm's squeeze, which the base's first turn releases; the pinches drop under gravity), so no delivery "
+    "completes yet",
+    "learned skills: only the scripted experts are registered (`--skills.source=scripted`); a learned "
+    "source registers itself with `runtime.skill_sources.register_source`",
+    "perception from frames: s_t (robot place, possession, object sites) and the surgeon's visual events "
+    "are read from the simulation (privileged), not estimated from camera frames",
+    "L2 during handover on the walking base: the handover runs under L3 and L1 only (no interaction "
+    "monitor in the arbiter)",
+    "two-hand place and handover (drape, box): the scripted experts need the per-skill env's two-hand "
+    "held start; the skill fails with that reason",
+    "left-hand manipulation: the scripted experts use the right hand",
+)
+
+
+def _fmt_s(x: float | None) -> str:
+    return "n/a" if x is None else f"{x * 1e3:.1f} ms"
+
+
+def report_markdown(r: DeploymentResult) -> str:
+    cfg = r.cfg
+    lines = [
+        f"# RoboAssist deployment: {r.procedure.procedure_id}, seed {cfg.seed}",
+        "",
+        f"planner `{cfg.method}` (backend `{cfg.backend.type}`), skills `{cfg.skills.source}`, "
+        f"base `{cfg.base}`, perception `{cfg.perception}`, L2 monitor `{cfg.monitor}` (not in the loop, "
+        "see below)",
+        "",
+        f"## Outcome: {'SUCCESS' if r.success else 'FAILURE'}",
+        "",
+        "Success (the paper's definition): every required delivery made, in the required order after the "
+        "update, within the task budget, with no unplanned assistance (nothing delivered that is not "
+        "required or before its gating event truly happened).",
+        "",
+        f"- required order (after updates): {', '.join(r.required) or '-'}",
+        "- deliveries: "
+        + (", ".join(f"{o} ({m}, {t:.1f} s)" for o, m, t in r.deliveries) if r.deliveries else "none"),
+    ]
+    if not r.success:
+        lines.append(f"- failure: {r.failure}")
+    if r.aborted:
+        lines.append(f"- the agent gave up: {r.aborted}")
+    lines += [
+        f"- simulated {r.sim_time_s:.1f} s of a {r.budget_s:.0f} s budget in {r.wall_time_s:.1f} s wall "
+        f"(real-time factor {r.real_time_factor:.2f}); {r.cycles} decision cycles",
+        "",
+        "## Request updates and planning",
+        "",
+    ]
+    if not r.updates:
+        lines.append("- no request update")
+    for u in r.updates:
+        lines.append(
+            f"- {u.time:.1f} s: order {' > '.join(u.order)}; replanning latency (accepting the update to "
+            f"committing the revised queue, wall clock) {_fmt_s(u.latency_s)}; post-update tokens "
+            f"{u.tokens_after}"
+        )
+    triggers = Counter(c.trigger for _, c in r.planning)
+    lines.append(
+        f"- planning calls: {len(r.planning)} ({', '.join(f'{k} {v}' for k, v in triggers.items()) or '-'}); "
+        f"tokens {sum(c.tokens for _, c in r.planning)}"
+    )
+    lines += [
+        "",
+        "## Skills",
+        "",
+        "| start (s) | end (s) | skill | params | outcome | detail |",
+        "|---|---|---|---|---|---|",
+    ]
+    for s in r.timeline:
+        params = ", ".join(f"{k}={v}" for k, v in s.params.items())
+        lines.append(f"| {s.start:.1f} | {s.end:.1f} | {s.skill} | {params} | {s.status} | {s.detail} |")
+    per_skill: dict[str, list[int]] = {}
+    for s in r.timeline:
+        key = s.skill.split("_")[0] if s.skill.startswith("grasp_") else s.skill
+        ok = per_skill.setdefault(key, [0, 0])
+        ok[0] += s.status == "completed"
+        ok[1] += s.status in ("completed", "failed")
+    lines += ["", "per skill (completed / finished): "
+              + ", ".join(f"{k} {a}/{b}" for k, (a, b) in per_skill.items())]  # fmt: skip
+    lines += [
+        "",
+        "## Safety",
+        "",
+        f"- interventions by layer: {', '.join(f'{k} {v}' for k, v in r.interventions.items())}",
+        f"- L3 latched {r.latches} time(s); operator resets at {list(cfg.operator_reset_s) or 'none'}",
+        "- L3 runs every tick and L1 on every base command (the arbiter, L3 > L1)",
+        "",
+        "## Surgeon (what the speech recognizer delivered)",
+        "",
+    ]
+    lines += [f"- {t:.1f} s: \u201c{u}\u201d" for t, u in r.utterances] or ["- nothing said"]
+    lines += [
+        "",
+        "## Channels",
+        "",
+        "- privileged: the world state s_t (robot place, hand contents, object sites, deliveries) and the "
+        "surgeon's visual events come from the simulation's state; the voice channel is text, as a speech "
+        "recognizer delivers it",
+        "",
+        "## Missing",
+        "",
+        *[f"- {m}" for m in MISSING],
+    ]
+    return "\n".join(lines) + "\n"
