@@ -32,12 +32,13 @@ class SurgeonConfig:
     """The simulated surgeon (the symbolic simulator's noise model, see planner/symbolic_episode.py)."""
 
     # Stage durations of procedures.yaml times this factor (the agent predicts from the same ranges).
-    time_scale: float = 1.0
+    time_scale: float = 0.3
     order_update: bool = True
     # ``any``: an update may move the next delivery; ``later``: only the ones after it.
     update_target: str = "any"
-    # The update comes at this fraction range of the nominal procedure time.
-    update_window: tuple[float, float] = (0.1, 0.7)
+    # The update comes at this fraction range of the nominal procedure time (the default: while the
+    # first delivery of the paper's example is being prepared).
+    update_window: tuple[float, float] = (0.1, 0.4)
     p_voice: float = 0.75
     p_visual: float = 0.7
     p_false_positive: float = 0.12
@@ -61,9 +62,10 @@ class RerunConfig:
 class DeploymentConfig:
     """One deployment run: procedure, seed, planner, skills, safety, surgeon, outputs."""
 
+    # Default: the paper's example, minor excision's disinfection gating the instrument and the gauze.
     procedure: str = "minor_excision"
     # Only these needs of the procedure (empty: all); the stages up to the last one are performed.
-    objects: tuple[str, ...] = ()
+    objects: tuple[str, ...] = ("surgical_instrument", "gauze")
     seed: int = 0
     method: str = "roboassist"
     base: WorkflowBase = "walking"

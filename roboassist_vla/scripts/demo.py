@@ -24,16 +24,6 @@ from roboassist_vla.sim.rendering import RenderConfig
 from roboassist_vla.sim.robot import G1Config
 
 
-def paper_example() -> DeploymentConfig:
-    """The paper's example: disinfection gates the instrument and the gauze; one order update."""
-    cfg = DeploymentConfig(procedure="minor_excision", objects=("surgical_instrument", "gauze"),
-                           output_dir=outputs_root() / "demo", run_name="deploy")  # fmt: skip
-    cfg.surgeon.time_scale = 0.3
-    # The update lands while the first delivery is being prepared (after 10-40 % of the stages).
-    cfg.surgeon.update_window = (0.1, 0.4)
-    return cfg
-
-
 @dataclass
 class DemoConfig:
     """``robot``/``render``: the stage views; ``deploy``: the deployment (``run_deploy=false`` skips it)."""
@@ -41,7 +31,8 @@ class DemoConfig:
     output_dir: Path = field(default_factory=lambda: outputs_root() / "demo")
     robot: G1Config = field(default_factory=lambda: G1Config(floating_base=False))
     render: RenderConfig = field(default_factory=RenderConfig)
-    deploy: DeploymentConfig = field(default_factory=paper_example)
+    # The deployment's defaults are the paper's example (see DeploymentConfig).
+    deploy: DeploymentConfig = field(default_factory=DeploymentConfig)
     # Last on purpose: draccus 0.11 fails reading the docstring of a nested config that ends a class.
     run_deploy: bool = True
 
@@ -103,11 +94,11 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def run_deployment(cfg: DemoConfig) -> None:
-    """The deployment of :func:`paper_example` (or ``cfg.deploy``), printed and written to disk."""
+    """The deployment of ``cfg.deploy`` into ``<output_dir>/deploy``, printed."""
     from roboassist_vla.runtime.deploy_report import report_markdown
     from roboassist_vla.scripts.deploy import run
 
-    d = replace(cfg.deploy, output_dir=cfg.output_dir)
+    d = replace(cfg.deploy, output_dir=cfg.output_dir, run_name=cfg.deploy.run_name or "deploy")
     print(f"deployment: {d.procedure} {list(d.objects)}, seed {d.seed}, {d.method}, {d.base} base")
     t = time.perf_counter()
     result = run(d)

@@ -81,9 +81,10 @@ def test_agent_log_replays_to_the_same_decisions(placed):
 
 
 def test_a_latched_l3_stops_all_motion_until_the_operator_resets(tmp_path):
-    """A one-tick push on the right elbow during the grasp latches L3 (e^F): the skill fails, arms and
-    base stay still while latched, and only the operator's reset lets the agent dispatch again."""
-    cfg = _cfg(tmp_path, operator_reset_s=(9.0,))
+    """A one-tick push on the right elbow while the grasp skill steps the base to its station latches L3
+    (e^F): the skill fails, arms and base stay still while latched, and only the operator's reset lets
+    the agent dispatch again (the cup untouched, it starts the grasp over)."""
+    cfg = _cfg(tmp_path, operator_reset_s=(5.0,))
     trace: dict[str, list] = {"latched": [], "arm_speed": [], "base": [], "pushed": [], "targets": []}
     deployment: Deployment | None = None
 
@@ -91,9 +92,9 @@ def test_a_latched_l3_stops_all_motion_until_the_operator_resets(tmp_path):
         env = dep.env
         elbow = env.model.body("right_elbow_link").id
         skill = dep.executor.skill
-        acting = skill is not None and getattr(skill, "phase", "") == "act"
+        acting = skill is not None and getattr(skill, "phase", "") == "station"
         # Upward, so that the posture held from the latching tick keeps the hand off the table.
-        pushing = acting and not trace["pushed"] and env.time > 3.0
+        pushing = acting and not trace["pushed"] and env.time > 0.5
         trace["pushed"] += [env.time] if pushing else []
         env.data.xfrc_applied[elbow, :3] = (0.0, 0.0, 400.0) if pushing else 0.0
         arm = [env.model.joint(j).dofadr[0] for j in env.layout.arm_joints()]
@@ -104,17 +105,17 @@ def test_a_latched_l3_stops_all_motion_until_the_operator_resets(tmp_path):
         )
         trace["base"].append((env.time, *env.base_pose()))
         trace["targets"].append((env.time, env.controller.pd.targets.copy()))
-        if env.time > 12.0:
+        if env.time > 8.0:
             raise StopIteration
 
     deployment = Deployment(cfg, on_step=push)
     with pytest.raises(StopIteration):
         deployment.run()
     latched = [t for t, flag, _ in trace["latched"] if flag]
-    assert latched and latched[0] < 3.5, "the push latched L3"
+    assert latched and latched[0] < 1.5, "the push latched L3"
     reasons = {r for _, flag, r in trace["latched"] if flag}
-    assert max(latched) < 9.2, f"the latch held until the operator's reset at 9 s, then released: {reasons}"
-    assert latched[-1] - latched[0] > 5.0, "nothing but the reset released it"
+    assert max(latched) < 5.2, f"the latch held until the operator's reset at 5 s, then released: {reasons}"
+    assert latched[-1] - latched[0] > 3.0, "nothing but the reset released it"
     failed = [r for r in deployment.executor.timeline if r.status == "failed"]
     assert failed and failed[0].detail.startswith("safety: L3 latched"), deployment.executor.timeline
     # The push flings the arm; the damped hold brings it back to the posture of the latching tick and
@@ -126,8 +127,9 @@ def test_a_latched_l3_stops_all_motion_until_the_operator_resets(tmp_path):
     assert np.median(still) < 0.03, f"arms moved while latched: {np.median(still):.3f} rad/s"
     poses = np.array([p[1:] for p in trace["base"] if latched[0] < p[0] < latched[-1]])
     assert np.ptp(poses, axis=0).max() < 1e-6, "the base moved while latched"
-    after = [r for r in deployment.executor.timeline if r.start > 9.0]
-    assert after, "after the reset the agent dispatched again"
+    assert deployment.executor.task is not None and deployment.executor.started > 5.0, (
+        "after the reset the agent dispatched again"
+    )
 
 
 def test_learned_source_without_registration_is_one_line(tmp_path):
