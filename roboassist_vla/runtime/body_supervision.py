@@ -49,7 +49,7 @@ class BodySupervision:
         self.cfg = cfg or SafetyConfig()
         self.l1 = NavigationRegulator.from_config(self.cfg.navigation)
         self.sample = SafetySample()
-        self.latches = 0  # how many times the latch engaged
+        self.latches: list[tuple[float, str]] = []  # (time s, reason) each time the latch engaged
         self._recovery = False
         self.walking: SupervisedWholeBody | None = None
         if env.base == "walking":
@@ -78,7 +78,8 @@ class BodySupervision:
         was = self.sample.latched
         self.sample = SafetySample(clearance, self.l1.regulate(BaseVelocity(), clearance).alpha,
                                    bool(status.latched), status.reason or "")  # fmt: skip
-        self.latches += int(status.latched and not was)
+        if status.latched and not was:
+            self.latches.append((float(self.env.time), status.reason or ""))
         if self._recovery and not status.latched:
             self._recovery = False
         del result

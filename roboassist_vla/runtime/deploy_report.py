@@ -93,7 +93,9 @@ def report_markdown(r: DeploymentResult) -> str:
         "## Safety",
         "",
         f"- interventions by layer: {', '.join(f'{k} {v}' for k, v in r.interventions.items())}",
-        f"- L3 latched {r.latches} time(s); operator resets at {list(cfg.operator_reset_s) or 'none'}",
+        f"- L3 latched {len(r.latches)} time(s)"
+        + "".join(f"; at {t:.1f} s ({why})" for t, why in r.latches)
+        + f"; operator resets at {list(cfg.operator_reset_s) or 'none'}",
         "- L3 runs every tick and L1 on every base command (the arbiter, L3 > L1)",
         "",
         "## Surgeon (what the speech recognizer delivered)",

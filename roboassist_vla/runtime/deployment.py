@@ -98,7 +98,7 @@ class DeploymentResult:
     updates: list[UpdateRecord]
     planning: list[tuple[float, PlanningCall]]
     interventions: dict[str, int]
-    latches: int
+    latches: list[tuple[float, str]]
     utterances: list[tuple[float, str]]
     cycles: int
     frames: int = 0
@@ -242,6 +242,6 @@ class Deployment:
             deliveries=[(d.object, d.mode, d.time) for d in env.deliveries], success=not failure,
             failure=failure, sim_time_s=env.time, wall_time_s=time.perf_counter() - wall, budget_s=budget,
             fell=fell, aborted=getattr(state, "aborted", None), timeline=list(self.executor.timeline),
-            updates=updates, planning=planning, interventions=counts, latches=self.safety.latches,
+            updates=updates, planning=planning, interventions=counts, latches=list(self.safety.latches),
             utterances=list(surgeon.utterances), cycles=cycles,
         )  # fmt: skip
