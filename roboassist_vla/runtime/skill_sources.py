@@ -6,9 +6,10 @@ the :class:`~roboassist_vla.runtime.expert_view.ExpertView` of the workflow env 
 The policy has the scripted experts' interface: ``reset(seed)``, ``act(obs, info) -> np.ndarray``
 (the per-skill action layout of :mod:`roboassist_vla.envs.layout`) and a ``done`` property.
 
-``scripted`` (the experts of :mod:`roboassist_vla.data.experts`) is registered here; a learned
-source registers itself with :func:`register_source` (``register_source("learned", factory)``), so
-``--skills.source=learned`` switches the deployment to it without changes to the runtime.
+``scripted`` (the experts of :mod:`roboassist_vla.data.experts`) and ``learned`` (the shipped action
+experts, :mod:`roboassist_vla.runtime.learned_source`) are registered here; another source registers
+itself with :func:`register_source`, so ``--skills.source=<name>`` switches the deployment to it
+without changes to the runtime.
 """
 
 from __future__ import annotations
@@ -82,4 +83,13 @@ def scripted_policy(skill: str, object_class: str, view: ExpertView) -> ExpertPo
     return HandoverExpert(view)  # type: ignore[arg-type]
 
 
+def learned_policy(skill: str, object_class: str, view: ExpertView) -> ExpertPolicy:
+    """The shipped learned expert of ``skill`` for ``object_class`` (roboassist_vla/policies/weights/)."""
+    # torch and lerobot load only when a deployment asks for learned skills.
+    from roboassist_vla.runtime.learned_source import learned_skill_policy
+
+    return learned_skill_policy(skill, object_class, view)
+
+
 register_source("scripted", scripted_policy)
+register_source("learned", learned_policy)

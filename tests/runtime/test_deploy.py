@@ -132,14 +132,22 @@ def test_a_latched_l3_stops_all_motion_until_the_operator_resets(tmp_path):
     )
 
 
-def test_learned_source_without_registration_is_one_line(tmp_path):
-    assert "scripted" in registered_sources()
-    if "learned" not in registered_sources():
-        with pytest.raises(ConfigError, match=r"skills\.source") as err:
-            check_source("learned")
-        assert "\n" not in str(err.value)
-        with pytest.raises(ConfigError, match=r"skills\.source"):
-            Deployment(_cfg(tmp_path, skills=type(_cfg(tmp_path).skills)(source="learned")))
+def test_learned_source_runs_the_shipped_expert_on_the_deployment_world(tmp_path):
+    from roboassist_vla.runtime.expert_view import ExpertView
+    from roboassist_vla.runtime.skill_sources import make_policy
+
+    assert {"scripted", "learned"} <= set(registered_sources())
+    deployment = Deployment(_cfg(tmp_path, skills=type(_cfg(tmp_path).skills)(source="learned")))
+    obs, info = deployment.env.reset(seed=0)
+    view = ExpertView(deployment.env, "blue_capped_cup")
+    policy = make_policy("learned", "grasp", "blue_capped_cup", view)
+    policy.reset(0)
+    actions = [policy.act(view.observation(obs), info) for _ in range(3)]
+    assert policy.expert.config.expert == "grasp_blue_capped_cup"
+    assert all(a.shape == (13,) and np.isfinite(a).all() for a in actions)
+    with pytest.raises(ConfigError, match=r"skills\.source='nope'") as err:
+        check_source("nope")
+    assert "\n" not in str(err.value)
 
 
 def test_a_registered_source_is_used(tmp_path):
