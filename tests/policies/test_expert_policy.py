@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import shutil
 
 import numpy as np
@@ -11,7 +12,8 @@ from lerobot.configs import PreTrainedConfig
 from lerobot.policies.factory import get_policy_class, make_policy_config
 
 from roboassist_vla.policies.errors import CheckpointError, PolicyConfigError
-from roboassist_vla.policies.expert_skill import LearnedExpert
+from roboassist_vla.policies.expert_skill import LearnedExpert, shipped_checkpoint
+from roboassist_vla.policies.experts import EXPERTS
 from roboassist_vla.policies.roboassist_expert.modeling_roboassist_expert import RoboAssistExpertPolicy
 
 
@@ -81,3 +83,15 @@ def test_a_corrupt_or_missing_checkpoint_is_one_line_naming_the_file(tiny_run, t
     with pytest.raises(CheckpointError) as err:
         LearnedExpert(ckpt)
     assert expected in str(err.value) and "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("name", list(EXPERTS))
+def test_every_expert_is_shipped_with_its_card_and_acts_in_its_layout(name):
+    ckpt = shipped_checkpoint(name)
+    assert ckpt is not None, f"{name}: no shipped checkpoint"
+    card = json.loads((ckpt / "card.json").read_text())
+    assert card["expert"] == name and card["dataset"] == EXPERTS[name].repo_id and card["closed_loop"]
+    expert = LearnedExpert(ckpt)
+    expert.reset(0)
+    action = expert.act(_obs(expert), {})
+    assert action.shape == (EXPERTS[name].action_dim,) and np.isfinite(action).all()
