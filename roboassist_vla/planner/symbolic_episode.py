@@ -337,22 +337,10 @@ class _Episode:
         # stage's need ahead of an earlier one could deadlock the surgeon. With ``update_target ==
         # "later"`` the next delivery is kept in place and only what follows it is reordered.
         undelivered = [n for n in self.required if n.need_id not in self.delivered]
-        fixed = {undelivered[0].need_id} if undelivered and self.config.update_target == "later" else set()
-        runs = []
-        for stage in range(self.stage, len(self.spec.procedure.stages)):
-            open_needs = [n for n in undelivered if n.stage_index == stage and n.need_id not in fixed]
-            for length in (2, 3):
-                runs += [open_needs[i : i + length] for i in range(len(open_needs) - length + 1)]
-        if not runs:
+        new = permute_order(self.required, undelivered, self.stage, len(self.spec.procedure.stages),
+                            self.config.update_target == "later", self.spec.update_rng_seed)  # fmt: skip
+        if new is None:
             return
-        rng = random.Random(self.spec.update_rng_seed)
-        chunk = rng.choice(runs)
-        new = chunk[:]
-        while new == chunk:
-            rng.shuffle(new)
-        slots = [self.required.index(n) for n in chunk]
-        for slot, need in zip(slots, new, strict=True):
-            self.required[slot] = need
         self.update_time = self.time
         self.updates.append(OrderUpdate(tuple(n.obj for n in new), self.time))
 
@@ -577,3 +565,36 @@ def run_episode(
     config = config or SymbolicEpisodeConfig()
     spec = draw_episode(seed, config, workflow or default_workflow())
     return _Episode(spec, config, method).run()
+
+
+def permute_order(
+    required: list[NeedSpec],
+    undelivered: list[NeedSpec],
+    first_stage: int,
+    n_stages: int,
+    keep_next: bool,
+    seed: int,
+) -> list[NeedSpec] | None:
+    """The request-order update: a run of 2-3 undelivered needs of one stage (``first_stage`` or a
+    later one) drawn uniformly among all such runs and permuted, written into ``required`` in place.
+
+    ``keep_next`` keeps the next delivery in place. Returns the run's new order, or None when no
+    stage has two undelivered needs left.
+    """
+    fixed = {undelivered[0].need_id} if undelivered and keep_next else set()
+    runs: list[list[NeedSpec]] = []
+    for stage in range(first_stage, n_stages):
+        open_needs = [n for n in undelivered if n.stage_index == stage and n.need_id not in fixed]
+        for length in (2, 3):
+            runs += [open_needs[i : i + length] for i in range(len(open_needs) - length + 1)]
+    if not runs:
+        return None
+    rng = random.Random(seed)
+    chunk = rng.choice(runs)
+    new = chunk[:]
+    while new == chunk:
+        rng.shuffle(new)
+    slots = [required.index(n) for n in chunk]
+    for slot, need in zip(slots, new, strict=True):
+        required[slot] = need
+    return new

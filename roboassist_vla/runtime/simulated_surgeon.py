@@ -29,7 +29,12 @@ from roboassist_vla.envs.workflow import WorkflowEnv
 from roboassist_vla.planner.evidence import EvidenceEvent, ExplicitConfirmation, VisualEvent, VoiceUtterance
 from roboassist_vla.planner.human_track import Channel
 from roboassist_vla.planner.memory import OrderUpdate
-from roboassist_vla.planner.symbolic_episode import EpisodeSpec, SymbolicEpisodeConfig, draw_episode
+from roboassist_vla.planner.symbolic_episode import (
+    EpisodeSpec,
+    SymbolicEpisodeConfig,
+    draw_episode,
+    permute_order,
+)
 from roboassist_vla.planner.vocabulary import OBJECTS
 from roboassist_vla.planner.workflow_knowledge import NeedSpec, Procedure, WorkflowKnowledge
 from roboassist_vla.sim.scene.surgeon import (
@@ -169,22 +174,10 @@ class SimulatedSurgeon:
         """Permute a run of 2-3 undelivered needs of one stage (the symbolic surgeon's rule)."""
         done = set(self.delivered())
         undelivered = [n for n in self.required if n.obj not in done]
-        fixed = {undelivered[0].need_id} if undelivered and self.cfg.update_target == "later" else set()
-        runs: list[list[NeedSpec]] = []
-        for stage in range(max(self.stage, 0), len(self.procedure.stages)):
-            open_needs = [n for n in undelivered if n.stage_index == stage and n.need_id not in fixed]
-            for length in (2, 3):
-                runs += [open_needs[i : i + length] for i in range(len(open_needs) - length + 1)]
-        if not runs:
+        new = permute_order(self.required, undelivered, max(self.stage, 0), len(self.procedure.stages),
+                            self.cfg.update_target == "later", self.spec.update_rng_seed)  # fmt: skip
+        if new is None:
             return None, None
-        rng = random.Random(self.spec.update_rng_seed)
-        chunk = rng.choice(runs)
-        new = chunk[:]
-        while new == chunk:
-            rng.shuffle(new)
-        slots = [self.required.index(n) for n in chunk]
-        for slot, need in zip(slots, new, strict=True):
-            self.required[slot] = need
         self.update_time = now
         text = order_utterance(tuple(n.obj for n in new))
         return parse_order(text, now), text
