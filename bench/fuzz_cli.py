@@ -101,6 +101,10 @@ VERBS: dict[str, tuple[list[str], dict[str, list[str]]]] = {
         "recipe": ["", "/no/such.yaml", "{s}", "{s}/garbage.yaml"], "root": ["", "/proc/nope", "{s}/afile"],
         "skills": ["[fly]", "[]"], "resume": ["maybe"],
     }),
+    "deploy": (["--base=kinematic", "--max_sim_s=0.5", "--rerun.enabled=false", "--output_dir={s}/deploy"], {
+        "method": ["nope", ""], "base": ["flying"], "seed": ["x", "1.5"], "procedure": ["surgery9"],
+        "objects": ["[teapot]"], "skills.source": ["nope"], "output_dir": ["", "/proc/nope", "{s}/afile"],
+    }),
     "eval": (["--suite=experts", "--checkpoints={s}/none", "--episodes=1", "--output_dir={s}/eval"], {
         "suite": ["nope", ""], "episodes": ["0", "-2", "x"], "experts": ["[grasp_teapot]", "[]x"],
         "checkpoints": ["", "/proc/nope", "{s}/afile"], "output_dir": ["", "/proc/nope", "{s}/afile"],
