@@ -8,7 +8,7 @@ roboassist eval --suite=experts --baselines='{act: outputs/train/act}'   # stock
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from roboassist_vla.eval.expert_suite import ExpertSuiteConfig, run_suite, write_report
 from roboassist_vla.policies.errors import PolicyConfigError
@@ -18,30 +18,24 @@ SUITES = ("experts",)
 
 
 @dataclass
-class EvalConfig:
+class EvalConfig(ExpertSuiteConfig):
+    """``suite``: which suite runs; the rest are the suite's settings (``--episodes=...``)."""
+
     suite: str = "experts"
-    experts: ExpertSuiteConfig = field(default_factory=ExpertSuiteConfig)
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         if self.suite not in SUITES:
             raise PolicyConfigError("suite", self.suite, f"one of {list(SUITES)}")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    # The suite's own flags sit at the top level (--episodes=...), as the README's commands use them.
-    args = list(argv or [])
-    suite = [a for a in args if a.startswith("--suite=")]
-    rest = [
-        a if a.startswith(("--suite=", "--config_path")) else "--experts." + a[2:]
-        for a in args
-        if a.startswith("--") and not a.startswith("--suite=")
-    ]
-    cfg = parse_config(EvalConfig, [*suite, *rest], "roboassist eval")
-    input_dir("checkpoints", cfg.experts.checkpoints)
-    for label, root in cfg.experts.baselines.items():
+    cfg = parse_config(EvalConfig, argv, "roboassist eval")
+    input_dir("checkpoints", cfg.checkpoints)
+    for label, root in cfg.baselines.items():
         input_dir(f"baselines.{label}", root)
-    output_dir("output_dir", cfg.experts.output_dir)
-    rows = run_suite(cfg.experts)
-    print(write_report(cfg.experts, rows))
-    print(f"-> {cfg.experts.output_dir}/report.md, success.png, episodes.jsonl")
+    output_dir("output_dir", cfg.output_dir)
+    rows = run_suite(cfg)
+    print(write_report(cfg, rows))
+    print(f"-> {cfg.output_dir}/report.md, success.png, episodes.jsonl")
     return 0
