@@ -47,7 +47,7 @@ from roboassist_vla.envs.layout import (
     hand_actuator_names,
     hand_driven_joint_names,
 )
-from roboassist_vla.sim.cameras import GLOBAL_CAMERA, HEAD_CAMERA
+from roboassist_vla.sim.cameras import GLOBAL_CAMERA, camera_for_key
 from roboassist_vla.sim.exceptions import ConfigError
 from roboassist_vla.sim.rendering import CameraRenderer, RenderConfig
 from roboassist_vla.sim.robot import G1_BODY_JOINTS
@@ -307,17 +307,15 @@ class RoboAssistEnv(gym.Env):
     def _state(self) -> np.ndarray:
         return self.data.qpos[self._state_qpos].astype(np.float32)
 
-    def _camera_name(self, key: str) -> str:
-        if key == "wrist":
-            return f"{self.layout.primary_side}_wrist"
-        return {"global": GLOBAL_CAMERA, "head": HEAD_CAMERA}.get(key, key)
-
     def _observation(self) -> dict[str, Any]:
         obs: dict[str, Any] = {"agent_pos": self._state()}
         if self.obs_type == "pixels_agent_pos":
             if self._renderer is None:
                 self._renderer = CameraRenderer(self.model, self.obs_render)
-            obs["pixels"] = {c: self._renderer.rgb(self.data, self._camera_name(c)) for c in self.cameras}
+            obs["pixels"] = {
+                c: self._renderer.rgb(self.data, camera_for_key(c, self.layout.primary_side))
+                for c in self.cameras
+            }
         return obs
 
     def render(self) -> np.ndarray:

@@ -18,7 +18,7 @@ import numpy as np
 from roboassist_vla.policies.errors import PolicyConfigError
 from roboassist_vla.policies.expert_skill import WEIGHTS_DIR, LearnedExpert, shipped_checkpoint
 from roboassist_vla.runtime.expert_view import ExpertView
-from roboassist_vla.sim.cameras import GLOBAL_CAMERA, HEAD_CAMERA
+from roboassist_vla.sim.cameras import camera_for_key
 from roboassist_vla.sim.rendering import CameraRenderer, RenderConfig
 
 
@@ -36,11 +36,8 @@ class LearnedSkillPolicy:
         self.expert, self.view = expert, view
         size = expert.config.image_features[expert.config.camera_keys[0]].shape[-1]
         self._renderer = CameraRenderer(view.env.model, RenderConfig(width=size, height=size))
-        wrist = f"{view.layout.primary_side}_wrist"
-        self._cameras = {
-            c: {"global": GLOBAL_CAMERA, "head": HEAD_CAMERA, "wrist": wrist}.get(c, c)
-            for c in expert.cameras
-        }
+        side = view.layout.primary_side
+        self._cameras = {c: camera_for_key(c, side) for c in expert.cameras}
         self.phase = "policy"
 
     @property

@@ -22,6 +22,14 @@ RIGHT_WRIST_CAMERA = "right_wrist"
 GLOBAL_CAMERA = "global"
 
 
+def camera_for_key(key: str, primary_side: str) -> str:
+    """The model camera behind an observation key: ``wrist`` is the primary arm's wrist camera
+    (``<side>_wrist``); ``global``, ``head`` and explicit names map to themselves."""
+    if key == "wrist":
+        return f"{primary_side}_wrist"
+    return {"global": GLOBAL_CAMERA, "head": HEAD_CAMERA}.get(key, key)
+
+
 @dataclass
 class CameraPlacement:
     """A camera rigidly attached to a body.
