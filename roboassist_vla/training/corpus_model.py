@@ -48,9 +48,9 @@ class CorpusModel(nn.Module):
     def forward(
         self, expert: str, batch: dict[str, Tensor], generator: torch.Generator | None = None
     ) -> Tensor:
-        frames = {
-            k: random_shift(batch[k], self.config.shift_pixels, generator) for k in self.config.camera_keys
-        }
+        # Augment in training only, as the exported policy does: validation sees the frames as recorded.
+        shift = self.config.shift_pixels if self.training else 0
+        frames = {k: random_shift(batch[k], shift, generator) for k in self.config.camera_keys}
         features = self.backbone.camera_features(frames)
         ids = torch.full((features.shape[0],), self.expert_index[expert], dtype=torch.long)
         predicted = self.heads[expert](self.backbone.trunk(features, batch[OBS_STATE], ids))

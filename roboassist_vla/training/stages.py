@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -62,6 +62,14 @@ def split_episodes(ds: DecodedDataset, n_val: int, seed: int) -> tuple[np.ndarra
     order = np.random.default_rng([seed, ds.n_episodes]).permutation(ds.n_episodes)
     n_val = n_val if ds.n_episodes > 2 * n_val else 0
     return np.sort(order[n_val:]), np.sort(order[:n_val])
+
+
+def validation_batch(ds: DecodedDataset, chunk_size: int, episodes: np.ndarray) -> dict | None:
+    """About 256 evenly spaced frames of the validation ``episodes`` (None without a split)."""
+    if len(episodes) == 0:
+        return None
+    sampler = ChunkSampler(ds, chunk_size, episodes)
+    return sampler.batch(sampler.frame_ids[:: max(1, len(sampler) // 256)])
 
 
 def load_corpus(cfg: TrainConfig) -> dict[str, DecodedDataset]:
@@ -146,12 +154,9 @@ def _validation_loss(model: CorpusModel, datasets, splits, cfg: TrainConfig) -> 
     model.eval()
     losses = []
     for n, ds in datasets.items():
-        val = splits[n][1]
-        if len(val) == 0:
-            continue
-        sampler = ChunkSampler(ds, cfg.policy.chunk_size, val)
-        idx = sampler.frame_ids[:: max(1, len(sampler) // 256)]
-        losses.append(float(model(n, sampler.batch(idx))))
+        batch = validation_batch(ds, cfg.policy.chunk_size, splits[n][1])
+        if batch is not None:
+            losses.append(float(model(n, batch)))
     model.train()
     return float(np.mean(losses)) if losses else None
 
@@ -187,12 +192,9 @@ def train_expert(
     encoders are fixed and trunk + head train on cached features; ``"tuned"`` fine-tunes everything
     on the frames (random shifts), at the cost of running the encoders every step."""
     torch.manual_seed(cfg.seed)
-    policy = RoboAssistExpertPolicy(expert_config(cfg.policy, ds, name))
-    policy.load_state_dict(expert_state_dict(corpus_state, name), strict=True)
     frozen = cfg.stage2_encoders == "frozen"
-    for p in policy.backbone.encoders.parameters():
-        p.requires_grad_(not frozen)
-    policy.config.freeze_encoder = frozen
+    policy = RoboAssistExpertPolicy(replace(expert_config(cfg.policy, ds, name), freeze_encoder=frozen))
+    policy.load_state_dict(expert_state_dict(corpus_state, name), strict=True)
     train_eps, val_eps = split_episodes(ds, cfg.validation_episodes, cfg.seed)
     sampler = ChunkSampler(ds, cfg.policy.chunk_size, train_eps)
     cpu0, wall0 = time.process_time(), time.perf_counter()
@@ -223,11 +225,9 @@ def train_expert(
         bar.set_postfix(loss=f"{loss_ema:.4f}")
     policy = acc.unwrap_model(model)
     policy.eval()
-    val = None
-    if len(val_eps):
-        vs = ChunkSampler(ds, cfg.policy.chunk_size, val_eps)
-        with torch.no_grad():
-            val = float(policy.forward(vs.batch(vs.frame_ids[:: max(1, len(vs) // 256)]))[0])
+    batch = validation_batch(ds, cfg.policy.chunk_size, val_eps)
+    with torch.no_grad():
+        val = None if batch is None else float(policy.forward(batch)[0])
     return policy, StageResult(
         cfg.expert.steps, time.process_time() - cpu0, time.perf_counter() - wall0, loss_ema, val
     )

@@ -34,6 +34,8 @@ class RoboAssistExpertPolicy(PreTrainedPolicy):
         self.config = config
         self.backbone = SharedBackbone(config)
         self.head = ExpertHead(config, config.action_feature.shape[0])
+        for param in self.backbone.encoders.parameters():
+            param.requires_grad_(not config.freeze_encoder)
         # Derived from the config, so not part of the checkpoint.
         self.register_buffer(
             "expert_id", torch.tensor(config.expert_names.index(config.expert)), persistent=False
