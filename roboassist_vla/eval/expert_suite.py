@@ -11,16 +11,14 @@ Place and handover experts cycle through their object classes by seed. Writes ``
 
 from __future__ import annotations
 
+import functools
 import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
+from matplotlib.figure import Figure
 from tqdm import tqdm
 
 from roboassist_vla.data.collection import RecordConfig, expert_class, make_env
@@ -83,6 +81,12 @@ def _env_for(spec: ExpertSpec, seed: int, cameras: list[str], size: int):
     )
 
 
+@functools.lru_cache(maxsize=4)
+def _learned_expert(checkpoint: Path) -> LearnedExpert:
+    """One load per checkpoint for all its episodes (``reset`` clears its chunk queue per episode)."""
+    return LearnedExpert(checkpoint)
+
+
 class _TimedExpert:
     """An expert whose ``act`` calls are timed (the policy's share of a control step)."""
 
@@ -112,7 +116,7 @@ def run_episode(
 ) -> dict[str, Any]:
     """One seeded episode of ``method`` (``scripted`` or a checkpoint) in ``spec``'s env; success is the
     env's predicate (the episode ends at its first success)."""
-    learned = LearnedExpert(checkpoint) if checkpoint is not None else None
+    learned = _learned_expert(checkpoint) if checkpoint is not None else None
     cameras = learned.cameras if learned else ["global", "head", "wrist"]
     size = learned.config.image_features[learned.config.camera_keys[0]].shape[-1] if learned else 96
     env = _env_for(spec, seed, cameras, size)
@@ -225,7 +229,9 @@ def write_report(cfg: ExpertSuiteConfig, rows: list[dict[str, Any]]) -> str:
 
 
 def _plot(path: Path, table, experts: list[str], methods: list[str]) -> None:
-    fig, ax = plt.subplots(figsize=(max(4, 1.4 * len(experts) + 2), 3.2))
+    # A bare Figure renders with matplotlib's Agg canvas: no pyplot state, no display backend.
+    fig = Figure(figsize=(max(4, 1.4 * len(experts) + 2), 3.2))
+    ax = fig.subplots()
     width = 0.8 / len(methods)
     for i, m in enumerate(methods):
         xs, ys, lo, hi = [], [], [], []
@@ -246,4 +252,3 @@ def _plot(path: Path, table, experts: list[str], methods: list[str]) -> None:
     ax.legend(fontsize=8, loc="lower right")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from roboassist_vla.envs.layout import ActionLayout, ArmSelection
 from roboassist_vla.policies.errors import PolicyConfigError
 from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES, OBJECT_CLASSES
 
@@ -29,11 +30,11 @@ class ExpertSpec:
     repo_id: str
     task: str
     objects: tuple[str, ...]
-    arms: str
+    arms: ArmSelection
 
     @property
     def action_dim(self) -> int:
-        return 26 if self.arms == "both" else 13
+        return ActionLayout(self.arms).action_dim
 
 
 def _catalogue() -> dict[str, ExpertSpec]:
