@@ -51,7 +51,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "roboassist_vla.scripts.build_corpus",
         "record every dataset of a recipe (datasets/*.yaml)",
     ),
-    "dataset": ("roboassist_vla.scripts.dataset", "inspect datasets: summary, verify, viz (Rerun .rrd)"),
+    "dataset": (
+        "roboassist_vla.scripts.dataset",
+        "inspect datasets: summary, verify, upgrade, viz (Rerun .rrd)",
+    ),
     "viz": ("roboassist_vla.scripts.viz", "Rerun recording of a dataset episode with its metadata"),
     "eval": ("roboassist_vla.scripts.eval", "closed-loop evaluation suites (--suite=experts): table + plot"),
 }

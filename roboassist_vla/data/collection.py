@@ -189,7 +189,9 @@ def skill_features(cfg: RecordConfig) -> Features:
     """The dataset features of a skill recording: the environment's layout (:func:`skill_layout`),
     one video stream per camera."""
     layout = skill_layout(cfg)
-    return dataset_features(layout.state_names(), layout.action_names(), cfg.cameras, cfg.height, cfg.width)
+    return dataset_features(
+        layout.state_features(), layout.action_features(), cfg.cameras, cfg.height, cfg.width
+    )
 
 
 def expert_class(skill: str) -> Callable[[RoboAssistEnv], ScriptedExpert]:

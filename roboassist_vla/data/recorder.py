@@ -27,6 +27,7 @@ from typing import Any
 
 from roboassist_vla.data.episode_log import EpisodeInfo, append_episode_info
 from roboassist_vla.data.exceptions import DatasetExistsError, FeatureMismatchError
+from roboassist_vla.data.feature_names import has_legacy_names
 from roboassist_vla.data.features import Features, feature_mismatch
 from roboassist_vla.data.manifest import EPISODE_FILES, MANIFEST, read_manifest, write_manifest
 from roboassist_vla.data.process_guard import children_die_with_parent
@@ -95,6 +96,8 @@ class DatasetRecorder:
         existing = self._info().get("features", {})
         mismatch = feature_mismatch(features, existing)
         if mismatch is not None:
+            if has_legacy_names({"features": existing}):
+                mismatch += f"; bare joint names: run `roboassist dataset upgrade --root={self.root}`"
             raise FeatureMismatchError(self.root, mismatch)
 
     def _remove_partial_episode(self) -> None:

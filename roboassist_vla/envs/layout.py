@@ -10,6 +10,15 @@ With ``arms="right"`` (the default for the per-skill tasks) that is 13 numbers; 
 hand: the joint each actuator drives). The workflow environment appends the base pose
 (x m, y m, yaw rad) to the state and a base velocity command (vx, vy m/s in the base frame, wz
 rad/s) to the end of the action.
+
+Datasets and the LeRobot robot name each element by LeRobot's motor convention
+(:meth:`ActionLayout.state_features`, :meth:`ActionLayout.action_features`): one motor per arm joint
+and per hand actuator, ``<motor>.pos`` for both its measured position (state; for a hand actuator,
+the joint it drives) and its position target (action), as LeRobot's arms do; ``base_x.pos`` etc.
+for the base pose and ``base_vx.vel`` etc. for the base velocity command. LeRobot's
+``lerobot-rollout`` routes only ``.pos`` / ``.vel`` robot features to a policy and returns the robot
+to its start by sending the observed ``.pos`` values as an action. The bare names stay the
+simulation's own (MuJoCo joint and actuator names).
 """
 
 from __future__ import annotations
@@ -24,6 +33,8 @@ from roboassist_vla.sim.robot import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS
 ArmSelection = Literal["right", "left", "both"]
 BASE_COMMAND = ("base_vx", "base_vy", "base_wz")
 BASE_STATE = ("base_x", "base_y", "base_yaw")
+POSITION_SUFFIX = ".pos"
+VELOCITY_SUFFIX = ".vel"
 
 
 def hand_actuator_names(side: str) -> tuple[str, ...]:
@@ -64,16 +75,30 @@ class ActionLayout:
         return tuple(a for s in self.sides for a in hand_actuator_names(s))
 
     def action_names(self) -> tuple[str, ...]:
-        names: list[str] = []
-        for s in self.sides:
-            names += [*(LEFT_ARM_JOINTS if s == "left" else RIGHT_ARM_JOINTS), *hand_actuator_names(s)]
-        return (*names, *(BASE_COMMAND if self.base else ()))
+        return (*self.motor_names(), *(BASE_COMMAND if self.base else ()))
 
     def state_names(self) -> tuple[str, ...]:
         names: list[str] = []
         for s in self.sides:
             names += [*(LEFT_ARM_JOINTS if s == "left" else RIGHT_ARM_JOINTS), *hand_driven_joint_names(s)]
         return (*names, *(BASE_STATE if self.base else ()))
+
+    def motor_names(self) -> tuple[str, ...]:
+        """One name per arm joint and hand actuator (the action's names without the base)."""
+        names: list[str] = []
+        for s in self.sides:
+            names += [*(LEFT_ARM_JOINTS if s == "left" else RIGHT_ARM_JOINTS), *hand_actuator_names(s)]
+        return tuple(names)
+
+    def action_features(self) -> tuple[str, ...]:
+        """The action's element names in datasets and the LeRobot robot (module docstring)."""
+        base = tuple(b + VELOCITY_SUFFIX for b in BASE_COMMAND) if self.base else ()
+        return (*(m + POSITION_SUFFIX for m in self.motor_names()), *base)
+
+    def state_features(self) -> tuple[str, ...]:
+        """``observation.state``'s element names in datasets and the LeRobot robot (module docstring)."""
+        base = tuple(b + POSITION_SUFFIX for b in BASE_STATE) if self.base else ()
+        return (*(m + POSITION_SUFFIX for m in self.motor_names()), *base)
 
     @property
     def action_dim(self) -> int:

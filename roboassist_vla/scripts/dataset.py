@@ -1,7 +1,8 @@
-"""`roboassist dataset <summary|verify|viz>`: inspect recorded LeRobot datasets.
+"""`roboassist dataset <summary|verify|upgrade|viz>`: inspect recorded LeRobot datasets.
 
     roboassist dataset summary --root=outputs/datasets
     roboassist dataset verify --root=outputs/datasets
+    roboassist dataset upgrade --root=outputs/datasets
     roboassist dataset viz --root=outputs/datasets --repo_id=roboassist/grasp_bottle --episode=0
 
 ``verify`` checks every dataset under ``--root`` as :mod:`roboassist_vla.data.verify` describes (every
@@ -9,7 +10,9 @@ Parquet read, episodes against the metadata, first and last frame of every video
 recorder wrote) and prints one line per dataset and per problem, naming the file and its episodes;
 exit status 1 when anything is wrong. ``summary`` runs the same checks, then prints, for every dataset:
 episodes, frames, disk size (total and per episode) and the success rate per source (from the episode
-metadata). ``viz`` checks its dataset the same way, then writes one episode to a
+metadata). ``upgrade`` verifies every dataset, then renames the bare ``observation.state`` / ``action``
+element names of datasets recorded before LeRobot's motor names (:mod:`roboassist_vla.data.feature_names`).
+``viz`` checks its dataset the same way, then writes one episode to a
 Rerun ``.rrd`` file (headless; open it with ``rerun FILE``): the decoded camera streams under
 ``cameras/<name>``, the state per joint under ``robot/joints/<joint>/q`` (rad), the action per entry
 under ``action/<name>`` and the episode's metadata (task, seed, object, source, success) as a text
@@ -25,8 +28,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from roboassist_vla.data.feature_names import upgrade_feature_names
 from roboassist_vla.data.summary import find_datasets, format_table, summarize
 from roboassist_vla.data.verify import VerifyReport, require_whole, verify_dataset
+from roboassist_vla.envs.layout import POSITION_SUFFIX, VELOCITY_SUFFIX
 from roboassist_vla.errors import PathFieldError, UsageError
 from roboassist_vla.paths import outputs_root
 from roboassist_vla.scripts.checks import input_dir, output_file, parse_config
@@ -40,6 +45,12 @@ class SummaryConfig:
 
 @dataclass
 class VerifyConfig:
+    # collection root (or one dataset's folder)
+    root: Path = field(default_factory=lambda: outputs_root() / "datasets")
+
+
+@dataclass
+class UpgradeConfig:
     # collection root (or one dataset's folder)
     root: Path = field(default_factory=lambda: outputs_root() / "datasets")
 
@@ -78,6 +89,17 @@ def run_verify(cfg: VerifyConfig) -> int:
     return 0 if all(r.ok for r in reports) else 1
 
 
+def run_upgrade(cfg: UpgradeConfig) -> int:
+    """Rename every dataset's bare element names to LeRobot's motor names (``.pos`` / ``.vel``)."""
+    reports = _verified(Path(cfg.root), "upgrade")
+    if not all(r.ok for r in reports):
+        return 1  # a damaged dataset is left as it is: renaming would bless it in the manifest
+    for report in reports:
+        changed = upgrade_feature_names(report.root)
+        print(f"{report.root}: {'renamed to .pos/.vel names' if changed else 'already has .pos/.vel names'}")
+    return 0
+
+
 def run_summary(cfg: SummaryConfig) -> int:
     base = Path(cfg.root)
     reports = _verified(base, "summary")
@@ -89,6 +111,10 @@ def run_summary(cfg: SummaryConfig) -> int:
         print(f"{len(damaged)} of {len(reports)} datasets damaged (left out of the table): "
               f"{', '.join(str(r.root) for r in damaged)}")  # fmt: skip
     return 1 if damaged else 0
+
+
+def _motor(feature_name: str) -> str:
+    return feature_name.removesuffix(POSITION_SUFFIX).removesuffix(VELOCITY_SUFFIX)
 
 
 def write_episode_rrd(dataset_root: Path, repo_id: str, episode: int, output: Path) -> int:
@@ -108,8 +134,9 @@ def write_episode_rrd(dataset_root: Path, repo_id: str, episode: int, output: Pa
                    if r["episode_index"] == episode), {})  # fmt: skip
     start = int(ds.meta.episodes["dataset_from_index"][episode])
     stop = int(ds.meta.episodes["dataset_to_index"][episode])
-    state_names = ds.features["observation.state"]["names"]
-    action_names = ds.features["action"]["names"]
+    # Entity paths name the motor; its .pos / .vel unit suffix is the scalar's meaning, not a path part.
+    state_names = [_motor(n) for n in ds.features["observation.state"]["names"]]
+    action_names = [_motor(n) for n in ds.features["action"]["names"]]
     cameras = [key.removeprefix("observation.images.") for key in ds.meta.camera_keys]
     first = ds[start]
     meta = {"dataset": repo_id, "episode": episode, "task": first["task"], "frames": stop - start,
@@ -146,6 +173,7 @@ Subcommands = Mapping[str, tuple[type, Callable[[Any], int]]]
 SUBCOMMANDS: Subcommands = {
     "summary": (SummaryConfig, run_summary),
     "verify": (VerifyConfig, run_verify),
+    "upgrade": (UpgradeConfig, run_upgrade),
     "viz": (VizConfig, run_viz),
 }
 

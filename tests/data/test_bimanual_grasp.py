@@ -190,12 +190,12 @@ def test_record_writes_a_26_number_dataset(tmp_path):
     cfg = RecordConfig(object=BOX, episodes=1, seed=GOOD_SEEDS[0], cameras=["head"], width=32, height=32,
                        root=tmp_path, progress=False)  # fmt: skip
     features = skill_features(cfg)
-    assert features["action"]["names"] == list(ActionLayout("both").action_names())
+    assert features["action"]["names"] == list(ActionLayout("both").action_features())
     summary = record(cfg)
     assert summary.saved == 1, summary.line()
     rid = repo_id("grasp", BOX)
     dataset = LeRobotDataset(rid, root=tmp_path / rid)
     frame = dataset[0]
     assert frame["action"].shape == (26,) and frame["observation.state"].shape == (26,)
-    assert dataset.meta.features["action"]["names"] == list(ActionLayout("both").action_names())
+    assert dataset.meta.features["action"]["names"] == list(ActionLayout("both").action_features())
     assert math.isclose(dataset.fps, 30)

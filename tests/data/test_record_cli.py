@@ -3,6 +3,7 @@ stock LeRobot, replayed in sim, killed for real, resumed, inspected."""
 
 import _thread
 import json
+import shutil
 import signal
 import threading
 import time
@@ -24,6 +25,7 @@ from roboassist_vla.data.collection import (
 from roboassist_vla.data.episode_log import SIDECAR, read_episode_infos
 from roboassist_vla.data.exceptions import DataError
 from roboassist_vla.data.instructions import instruction
+from roboassist_vla.data.manifest import write_manifest
 from roboassist_vla.data.recipes import load_recipe
 from roboassist_vla.envs.layout import ActionLayout
 from roboassist_vla.scripts.build_corpus import BuildCorpusConfig, build_corpus
@@ -76,8 +78,8 @@ def test_small_recipe_loads_with_stock_lerobot_with_action_chunks(corpus, skill)
     ds = _open(root, cfg, delta_timestamps={"action": deltas})
     layout = ActionLayout()
     assert ds.fps == cfg.fps and ds.num_episodes == 2 and ds.num_frames == summary.frames
-    assert ds.features["action"]["names"] == list(layout.action_names())
-    assert ds.features["observation.state"]["names"] == list(layout.state_names())
+    assert ds.features["action"]["names"] == list(layout.action_features())
+    assert ds.features["observation.state"]["names"] == list(layout.state_features())
     infos = read_episode_infos(ds.root, ds.num_episodes)
     assert [i["seed"] for i in infos] == [cfg.seed, cfg.seed + 1]
     for episode, info in enumerate(infos):
@@ -195,6 +197,32 @@ def test_existing_or_mismatching_dataset_is_refused_in_one_line(corpus, capsys):
     assert cli_main([*base, "--width=48", "--resume=true"]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "observation.images.global.shape" in err[0]
+
+
+def test_a_dataset_with_bare_joint_names_upgrades_and_then_resumes(corpus, tmp_path, capsys):
+    root, _ = corpus
+    cfg = _skill_config("grasp")
+    rid = repo_id(cfg.skill, cfg.object)
+    old = tmp_path / rid
+    shutil.copytree(root / rid, old)
+    info_path = old / "meta" / "info.json"
+    info = json.loads(info_path.read_text())  # as the recorder wrote it before the motor names
+    layout = ActionLayout()
+    info["features"]["observation.state"]["names"] = list(layout.state_names())
+    info["features"]["action"]["names"] = list(layout.action_names())
+    info_path.write_text(json.dumps(info, indent=4))
+    write_manifest(old)
+    args = [f"--object={cfg.object}", f"--root={tmp_path}", "--cameras=[global,head,wrist]", "--width=32",
+            "--height=32", "--progress=false", "--resume=true", f"--episodes={cfg.episodes}"]  # fmt: skip
+    assert cli_main(["record", *args]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "roboassist dataset upgrade" in err[0], err
+    assert cli_main(["dataset", "upgrade", f"--root={tmp_path}"]) == 0
+    assert "renamed" in capsys.readouterr().out
+    assert cli_main(["dataset", "verify", f"--root={tmp_path}"]) == 0
+    ds = LeRobotDataset(rid, root=old)
+    assert ds.features["observation.state"]["names"] == list(layout.state_features())
+    assert cli_main(["record", *args]) == 0  # every seed already recorded: resumes, records nothing
 
 
 def test_bad_values_and_unavailable_sources_are_one_line_errors(tmp_path, capsys):

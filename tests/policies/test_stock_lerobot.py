@@ -38,3 +38,19 @@ def test_lerobot_plugin_discovery_registers_policy_and_env(tmp_path):
     assert (
         out.stdout.strip().splitlines()[-1] == "['roboassist_expert'] ['roboassist'] RoboAssistExpertPolicy"
     )
+
+
+def test_lerobot_rollout_runs_a_shipped_expert_on_the_simulated_robot():
+    # lerobot-rollout routes only `<motor>.pos` / `.vel` robot features to the policy, and on shutdown
+    # sends the observed `.pos` values back as an action: both need the robot's motor names.
+    weights = REPO / "roboassist_vla" / "policies" / "weights" / "grasp_bottle"
+    cmd = [str(Path(sys.executable).parent / "lerobot-rollout"), "--robot.type=roboassist_sim_g1",
+           "--robot.task=grasp_bottle", "--robot.seed=1000", "--robot.camera_names=global,head,wrist",
+           f"--policy.path={weights}", "--strategy.type=base", "--duration=2", "--device=cpu",
+           "--play_sounds=false"]  # fmt: skip
+    env = {**os.environ, "PYTHONPATH": str(REPO), "HF_HUB_OFFLINE": "1"}
+    out = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
+    log = out.stdout + out.stderr
+    assert out.returncode == 0, log[-3000:]
+    assert "Rollout finished" in log and "Traceback" not in log
+    assert "Could not return to initial position" not in log, log[-2000:]

@@ -50,8 +50,10 @@ def test_yaw_key_turns_the_palm_about_z(robot, keyboard, drive):
 
 
 def test_hand_keys_close_and_open_the_hand(robot, keyboard, drive):
-    fingers = [n for n in robot.action_features if n.endswith(("index", "middle", "ring", "little"))]
-    finger_joints = [f"{f}_proximal_joint" for f in fingers]
+    fingers = [
+        n for n in robot.action_features if n.endswith(("index.pos", "middle.pos", "ring.pos", "little.pos"))
+    ]
+    finger_joints = fingers  # a motor's observed .pos is the position of the joint its actuator drives
     keyboard.events.press("c")
     closed = drive(robot, keyboard, 15)[-1]
     keyboard.events.release("c")

@@ -47,7 +47,7 @@ def recorded(tmp_path_factory) -> Path:
 def test_record_writes_our_layout_and_replays_exactly(recorded, new_robot):
     dataset = LeRobotDataset(REPO_ID, root=recorded)
     layout = ActionLayout("right")
-    ours = dataset_features(layout.state_names(), layout.action_names(), ("wrist",), 32, 32)
+    ours = dataset_features(layout.state_features(), layout.action_features(), ("wrist",), 32, 32)
     assert feature_mismatch(ours, dataset.features) is None
     assert dataset.num_episodes == 1 and dataset.fps == 30 and dataset.meta.robot_type == "roboassist_sim_g1"
     n = dataset.num_frames
@@ -64,7 +64,7 @@ def test_record_writes_our_layout_and_replays_exactly(recorded, new_robot):
     # reproduces every recorded state.
     robot = new_robot(seed=3)
     robot.connect()
-    names = layout.action_names()
+    names = layout.action_features()
     for state, action in zip(states, actions, strict=True):
         replayed = np.array(list(robot.get_observation().values()), dtype=np.float32)
         np.testing.assert_allclose(replayed, state, atol=1e-5)

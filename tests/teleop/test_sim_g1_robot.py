@@ -66,22 +66,24 @@ def test_lerobot_dataset_features_equal_our_scripted_dataset_features(new_robot)
         ),
     )
     layout = ActionLayout("right")
-    ours = dataset_features(layout.state_names(), layout.action_names(), ("global", "head", "wrist"), 96, 96)
+    ours = dataset_features(
+        layout.state_features(), layout.action_features(), ("global", "head", "wrist"), 96, 96
+    )
     assert feature_mismatch(ours, lerobot_features) is None
 
 
 def test_workflow_robot_has_base_command_and_pose(new_robot):
     robot = new_robot(task="workflow")
-    assert list(robot.action_features)[-3:] == ["base_vx", "base_vy", "base_wz"]
-    assert list(robot.observation_features)[-3:] == ["base_x", "base_y", "base_yaw"]
+    assert list(robot.action_features)[-3:] == ["base_vx.vel", "base_vy.vel", "base_wz.vel"]
+    assert list(robot.observation_features)[-3:] == ["base_x.pos", "base_y.pos", "base_yaw.pos"]
     robot.connect()
     try:
         start = robot.get_observation()
         for _ in range(15):
             applied = robot.send_action(EECommand(base=(0.3, 0.0, 0.0)).to_action())
         end = robot.get_observation()
-        assert applied["base_vx"] == pytest.approx(0.3)
-        moved = np.hypot(end["base_x"] - start["base_x"], end["base_y"] - start["base_y"])
+        assert applied["base_vx.vel"] == pytest.approx(0.3)
+        moved = np.hypot(end["base_x.pos"] - start["base_x.pos"], end["base_y.pos"] - start["base_y.pos"])
         assert moved == pytest.approx(15 * 0.3 * robot.env.control_dt, rel=1e-3)  # kinematic base
     finally:
         robot.disconnect()
@@ -103,13 +105,13 @@ def test_recorded_joint_targets_replay_to_the_same_states(new_robot):
         assert replay.get_observation() == pytest.approx(state, abs=1e-6)
         assert replay.send_action(action) == action
     replay.disconnect()
-    assert states[-1]["right_shoulder_pitch_joint"] < states[0]["right_shoulder_pitch_joint"] - 0.05
+    assert states[-1]["right_shoulder_pitch_joint.pos"] < states[0]["right_shoulder_pitch_joint.pos"] - 0.05
 
 
 def test_missing_joint_key_is_named(robot):
     action = {name: 0.0 for name in robot.action_features}
-    del action["right_elbow_joint"]
-    with pytest.raises(RobotConfigError, match=r"^action\['right_elbow_joint'\]="):
+    del action["right_elbow_joint.pos"]
+    with pytest.raises(RobotConfigError, match=r"^action\[.right_elbow_joint.pos.\]="):
         robot.send_action(action)
 
 
@@ -156,10 +158,10 @@ def test_ee_commands_continue_from_joint_targets_sent_before(robot):
     """After a replay/policy moved the arm with joint targets, a zero end-effector command holds the
     arm where those targets put it (no jump back to an old goal), and a small command moves a little."""
     action = {n: float(v) for n, v in zip(robot.action_features, robot.holding_action(), strict=True)}
-    action["right_elbow_joint"] += 0.3
+    action["right_elbow_joint.pos"] += 0.3
     for _ in range(20):
         robot.send_action(action)
     held = robot.send_action(EECommand().to_action())
-    assert held["right_elbow_joint"] == pytest.approx(action["right_elbow_joint"])
+    assert held["right_elbow_joint.pos"] == pytest.approx(action["right_elbow_joint.pos"])
     moved = robot.send_action(EECommand(linear=(0.0, 0.0, 0.1)).to_action())
-    assert 0.0 < abs(moved["right_elbow_joint"] - action["right_elbow_joint"]) < 0.05
+    assert 0.0 < abs(moved["right_elbow_joint.pos"] - action["right_elbow_joint.pos"]) < 0.05

@@ -4,15 +4,16 @@
 advances the physics by one control period (``1 / config.fps`` s) and returns the action applied
 (clipped to the action space); ``get_observation`` returns the state after the last step.
 
-Features (the layout of :mod:`roboassist_vla.envs.layout`, with its joint names as keys, so a
-``lerobot-record`` dataset has the same ``observation.state`` / ``action`` names as our scripted
-datasets):
+Features (the layout of :mod:`roboassist_vla.envs.layout`, keyed by LeRobot's motor names
+``<joint>.pos`` / ``<command>.vel``, so that a ``lerobot-record`` dataset has the same
+``observation.state`` / ``action`` names as our scripted datasets and ``lerobot-rollout`` routes
+every element to the policy):
 
-- observation: one float per state joint (rad; the workflow adds ``base_x``, ``base_y`` m and
-  ``base_yaw`` rad) and one ``(height, width, 3)`` uint8 image per camera key
-  (``observation.images.<camera>`` in a dataset);
-- action: one float per arm joint target and hand servo target (rad; the workflow adds the base
-  velocity ``base_vx``, ``base_vy`` m/s and ``base_wz`` rad/s).
+- observation: one float per state joint (``<joint>.pos``, rad; the workflow adds ``base_x.pos``,
+  ``base_y.pos`` m and ``base_yaw.pos`` rad) and one ``(height, width, 3)`` uint8 image per camera
+  key (``observation.images.<camera>`` in a dataset);
+- action: one float per arm joint target and hand servo target (``<joint>.pos``, rad; the workflow
+  adds the base velocity ``base_vx.vel``, ``base_vy.vel`` m/s and ``base_wz.vel`` rad/s).
 
 ``send_action`` also accepts an end-effector command (:mod:`roboassist_vla.teleoperators.ee_command`)
 and turns it into joint targets with :class:`~.ee_control.EEVelocityControl`; the end-effector
@@ -65,11 +66,11 @@ class SimG1(Robot):
     @property
     def observation_features(self) -> dict[str, type | tuple[int, int, int]]:
         shape = (self.config.height, self.config.width, 3)
-        return {**dict.fromkeys(self.layout.state_names(), float), **dict.fromkeys(self.cameras, shape)}
+        return {**dict.fromkeys(self.layout.state_features(), float), **dict.fromkeys(self.cameras, shape)}
 
     @property
     def action_features(self) -> dict[str, type]:
-        return dict.fromkeys(self.layout.action_names(), float)
+        return dict.fromkeys(self.layout.action_features(), float)
 
     # ---------------------------------------------------------------------------- connection
     @property
@@ -134,7 +135,7 @@ class SimG1(Robot):
     # ------------------------------------------------------------------------------ control
     @check_if_not_connected
     def get_observation(self) -> RobotObservation:
-        names, state = self.layout.state_names(), self._obs["agent_pos"]
+        names, state = self.layout.state_features(), self._obs["agent_pos"]
         obs: dict[str, Any] = {name: float(v) for name, v in zip(names, state, strict=True)}
         for cam in self.cameras:
             obs[cam] = self._obs["pixels"][cam]
@@ -183,7 +184,7 @@ class SimG1(Robot):
         return np.clip(self.ee_control(command), space.low, space.high)
 
     def _joint_vector(self, action: Mapping[str, Any]) -> np.ndarray:
-        names = self.layout.action_names()
+        names = self.layout.action_features()
         missing = [n for n in names if n not in action]
         if missing:
             raise RobotConfigError(f"action[{missing[0]!r}]", None, "a joint target (float, rad)")
@@ -194,4 +195,4 @@ class SimG1(Robot):
         return vector
 
     def _as_action(self, vector: np.ndarray) -> dict[str, float]:
-        return {name: float(v) for name, v in zip(self.layout.action_names(), vector, strict=True)}
+        return {name: float(v) for name, v in zip(self.layout.action_features(), vector, strict=True)}
