@@ -1,18 +1,32 @@
 """The handover expert for :class:`~roboassist_vla.envs.tasks.HandoverEnv`: deliver the held object into
 the surgeon's extended hand, entering Ω_op only through the handover corridor.
 
+The expert is closed-loop on the surgeon's receiving palm: each control step it reads the palm's
+live pose (as a perception channel gives it, :class:`~.palm_tracker.PalmTracker`) and re-aims the
+current phase's goal at it. It moves in only while the palm is *offered* (held out in the handover
+zone, level and still), backs off when the palm is withdrawn (moves, tilts or leaves the zone), and
+never times its motion against the surgeon's script: a pause or slowdown imposed from outside
+(L2 holding the handover back, avoidance moving the hand elsewhere) is resumed from wherever the
+hand is, toward wherever the palm is then.
+
 Phases (on :class:`~roboassist_vla.data.experts.held_object.HeldObjectExpert`):
 
-1. ``approach``: the object to a waiting point on the corridor's axis, :attr:`HandoverExpert.WAIT_DISTANCE`
-   short of the handover zone's centre (the receiving palm) on the robot's side, above palm height.
-2. ``wait``: until the surgeon holds the hand out (surgeon phase ``"receiving"``), plus a seeded dwell.
-3. ``over``: along the corridor to above the surgeon's palm, at the waiting height (clear of the
-   curled fingertips at the palm's end: a horizontal sweep into the hand knocks an upright object over).
+1. ``approach``: the object to a standoff point on the corridor's axis, :attr:`HandoverExpert.WAIT_DISTANCE`
+   short of the palm on the robot's side, above palm height (the palm's live pose once offered, else
+   where it was last offered, else the zone's centre, where it will be).
+2. ``wait``: there, until the palm is offered, plus a seeded dwell.
+3. ``over``: along the corridor to above the live palm, at the waiting height (clear of the curled
+   fingertips at the palm's end: a horizontal sweep into the hand knocks an upright object over).
 4. ``present``: straight down into the hand: a grasped object onto the surgeon's palm (the phase ends
    as soon as the surgeon's hand touches it, "the surgeon holds it"); an object lying on the robot's
    open palm to just above the surgeon's palm.
-5. ``release``: the grasp opens, or the palm tips the object onto the surgeon's palm.
+5. ``release``: the grasp opens, or the palm tips the object onto the surgeon's palm; only while the
+   palm is offered (the opening, or the tip, holds where it is otherwise).
 6. ``retract``: the hand backs off the object, up and back out along the corridor; then ``done``.
+
+Going back: a palm withdrawn during ``over`` or ``present`` sends the expert back to ``wait`` (the
+standoff); in ``present``, an object that has been moved off the palm's vertical (an avoidance
+moved the hand) goes back to ``over`` and comes down again.
 
 With an object on the open palm, ``over`` and ``present`` also end when the palm stalls short of its
 goal (the palm-up arm at the edge of its reach): waiting out the phase's time limit there only spends
@@ -31,12 +45,16 @@ object's pose. Lengths in metres.
 from __future__ import annotations
 
 import math
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import mink
 import numpy as np
 
-from roboassist_vla.data.experts.held_object import HeldObjectExpert
+from roboassist_vla.data.experts.held_object import HeldObjectExpert, ReleaseTiming
+from roboassist_vla.data.experts.palm_tracker import PalmOffer, PalmTracker
+
+if TYPE_CHECKING:
+    from roboassist_vla.envs.tasks import HandoverEnv
 
 # Grasped classes handed lying across the surgeon's palm (see the module doc). Handed upright by this
 # expert otherwise unchanged, the cup was delivered in 42/50 seeded episodes (41/50 still held after the
@@ -49,7 +67,9 @@ class HandoverExpert(HeldObjectExpert):
     ``act(obs, info)``, ``done``."""
 
     phases = ("approach", "wait", "over", "present", "release", "retract")
-    WAIT_DISTANCE = 0.12  # m short of the zone centre along the corridor while waiting
+    # Phases whose goal follows the live palm: re-aimed every control step.
+    TRACKING = ("approach", "wait", "over", "present")
+    WAIT_DISTANCE = 0.2  # m short of the zone centre along the corridor while waiting
     WAIT_CLEARANCE = 0.1  # m above the surgeon's palm surface (object underside) while waiting
     # m above the surgeon's palm surface (object underside) when moving in over it: clear of the curled
     # fingertips at the palm's robot-side end (~3 cm high), low enough that the robot's fingers, which
@@ -70,13 +90,22 @@ class HandoverExpert(HeldObjectExpert):
     # the palm it may lie from there to 28-31 mm toward the wrist, where it meets the forearm's end).
     CRADLE_SHIFT = 0.013
     LYING_PRESENT_HEIGHT = 0.008  # m between a lying object and the palm where the grasp opens
+    # In ``present``, an object this far (m, horizontally) off the point above the palm goes back to ``over``.
+    REAPPROACH_OFFSET = 0.03
     STALL_STEPS = 5  # control steps over which a palm that moved less than STALL_MOVE (m) has stalled
     STALL_MOVE = 0.002
+
+    def __init__(
+        self, env: HandoverEnv, timing: ReleaseTiming | None = None, offer: PalmOffer | None = None
+    ) -> None:
+        self.tracker = PalmTracker(offer)
+        super().__init__(env, timing)
 
     def _draw(self) -> None:
         self._wait_extra = int(self.rng.integers(0, 8))
         self._lying_rotation: mink.SO3 | None = None  # set when the approach starts
         self._palm_track: dict[str, list[np.ndarray]] = {}  # measured palm positions per phase, robot frame
+        self.tracker.reset()
 
     # ------------------------------------------------------------------------------------ geometry
     def toward_robot(self) -> np.ndarray:
@@ -87,11 +116,28 @@ class HandoverExpert(HeldObjectExpert):
         return rot / np.linalg.norm(rot)
 
     def surgeon_palm(self, live: bool) -> np.ndarray:
-        """The surgeon's right palm surface centre, robot frame: live (privileged) or the zone's centre
-        (where it will be when receiving)."""
+        """The surgeon's right palm surface centre, robot frame: live (its last reading) or expected
+        (where it was last offered, else the zone's centre, where it will be when receiving)."""
+        t = self.tracker
+        if live and t.position is not None:
+            world = t.position
+        elif t.last_offered is not None:
+            world = t.last_offered
+        else:
+            world = np.asarray(self.env.zone.center, dtype=float)
+        return self.to_robot(world)
+
+    def standoff_palm(self) -> np.ndarray:
+        """The palm the standoff is measured from (robot frame): the live one while offered."""
+        return self.surgeon_palm(live=self.tracker.offered)
+
+    def read_palm(self) -> None:
+        """One perception reading of the surgeon's right palm (the live site pose, privileged)."""
         env = self.env
-        world = env.data.site(env.scene.surgeon.palm_sites["right"]).xpos if live else env.zone.center
-        return self.to_robot(np.asarray(world, dtype=float))
+        site = env.data.site(env.scene.surgeon.palm_sites["right"])
+        position = np.asarray(site.xpos, dtype=float)
+        normal = np.asarray(site.xmat, dtype=float).reshape(3, 3)[:, 0]
+        self.tracker.update(float(env.data.time), position, normal, bool(env.zone.contains(position)))
 
     def receiving_point(self) -> np.ndarray:
         """Where on the surgeon's live palm the object goes (its surface, robot frame, m)."""
@@ -146,10 +192,10 @@ class HandoverExpert(HeldObjectExpert):
 
     # ------------------------------------------------------------------------------------ control
     def _set_goal(self, info: dict[str, Any]) -> None:
-        if self.lying and self.phase in ("approach", "over", "present"):
+        if self.lying and self.phase in self.TRACKING:
             self._set_lying_goal(info)
-        elif self.phase == "approach":
-            wait = self.surgeon_palm(live=False) + self.toward_robot() * self.WAIT_DISTANCE
+        elif self.phase in ("approach", "wait"):
+            wait = self.standoff_palm() + self.toward_robot() * self.WAIT_DISTANCE
             self.move_object_to(info, self._object_point(wait, self.WAIT_CLEARANCE))
         elif self.phase == "over":
             self.move_object_to(info, self._object_point(self.receiving_point(), self.OVER_CLEARANCE))
@@ -165,9 +211,10 @@ class HandoverExpert(HeldObjectExpert):
             self.move_palm_by(away + self.toward_robot() * self.BACK_OUT)
 
     def _set_lying_goal(self, info: dict[str, Any]) -> None:
-        if self.phase == "approach":
+        if self._lying_rotation is None:
             self._lying_rotation = self.lying_rotation(info)
-            wait = self.surgeon_palm(live=False) + self.toward_robot() * self.WAIT_DISTANCE
+        if self.phase in ("approach", "wait"):
+            wait = self.standoff_palm() + self.toward_robot() * self.WAIT_DISTANCE
             self.move_object_pose_to(info, self._lying_pose(info, wait, self.WAIT_CLEARANCE))
         else:
             height = self.OVER_CLEARANCE if self.phase == "over" else self.LYING_PRESENT_HEIGHT
@@ -190,7 +237,55 @@ class HandoverExpert(HeldObjectExpert):
         if not self.grasped and self.phase in ("over", "present") and self._stalled():
             return True  # the palm-up arm is at its reach: waiting longer only costs episode time
         if self.phase == "wait":
-            return info.get("surgeon_phase") == "receiving" and n >= self._dwell + self._wait_extra
+            return self.tracker.offered and n >= self._dwell + self._wait_extra
         if self.phase == "present" and self.grasped and self.surgeon_touches():
             return n >= 2  # the surgeon holds it: let go
         return super()._phase_finished(info, reached)
+
+    # ------------------------------------------------------------------------------------ closed loop
+    def present_point(self, info: dict[str, Any]) -> np.ndarray:
+        """Where the object's origin goes in ``present`` (robot frame, m), over the live palm."""
+        if self.lying:
+            palm = self.surgeon_palm(live=True)
+            return self._lying_pose(info, palm, self.LYING_PRESENT_HEIGHT).translation()
+        height = self.PRESENT_HEIGHT["grasp" if self.grasped else "palm"]
+        return self._object_point(self.receiving_point(), height)
+
+    def off_palm(self, info: dict[str, Any]) -> bool:
+        """The object is more than :attr:`REAPPROACH_OFFSET` (horizontally) off its present point."""
+        gap = self.object_pose(info).translation() - self.present_point(info)
+        return float(np.linalg.norm(gap[:2])) > self.REAPPROACH_OFFSET
+
+    def _enter(self, phase: str) -> None:
+        """Go (back) to ``phase``: its goal is set afresh, its step count starts again."""
+        self.phase, self.steps_in_phase, self._goal_set = phase, 0, False
+        self._palm_track.pop(phase, None)
+
+    def _go_back(self, info: dict[str, Any]) -> None:
+        """The backward transitions of the module docstring, from this step's palm reading."""
+        if self.phase in ("over", "present") and self.tracker.withdrawn:
+            self._enter("wait")
+        elif self.phase == "present" and self.off_palm(info):
+            self._enter("over")
+        elif (
+            self.phase == self.release_phase and self.grasped and self._opening < 0.5 and self.off_palm(info)
+        ):
+            self._opening = 0.0  # still held: close again and come down anew
+            self._enter("over")
+
+    def act(self, obs: dict[str, Any], info: dict[str, Any]) -> np.ndarray:
+        self.read_palm()
+        if not self.done:
+            self._go_back(info)
+        if self.phase in self.TRACKING:
+            self._goal_set = False  # re-aim at the live palm this step
+        if self.phase == self.release_phase and not self.tracker.offered and self._last_arm is not None:
+            return self._hold()
+        return super().act(obs, info)
+
+    def _hold(self) -> np.ndarray:
+        """The last arm targets and the hand's opening as they are: the release waits for the palm."""
+        assert self._last_arm is not None
+        fractions = np.asarray(self.style.closed) * (1.0 - self._opening)
+        hand = np.array(list(self.hands.fraction_targets(self.side, fractions).values()))
+        return np.concatenate([self._last_arm, hand]).astype(np.float32)
