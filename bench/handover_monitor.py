@@ -16,7 +16,8 @@ Per monitor, with 95% Wilson intervals:
 * ms per monitor call (median, p95).
 
 Run (small, ~3 min of CPU): ``python bench/handover_monitor.py --episodes=10 --monitor=geometric``;
-the issue's full measurement: ``--episodes=50`` for each of ``--monitor=geometric`` and ``learned``.
+the issue's full measurement: ``--episodes=50`` for each of ``--monitor=geometric``, ``cascade`` (the
+oracle VLM answering after ``--episode.vlm_delay_s=4.8`` s) and ``learned``.
 """
 
 from __future__ import annotations
@@ -46,7 +47,7 @@ HAZARDS = ("flinch", "dart", "sudden_reach")
 class HandoverMonitorBenchConfig:
     """Benchmark settings; every field is a ``--field=value`` flag."""
 
-    monitor: str = "geometric"  # the acting L2 backend: geometric | learned
+    monitor: str = "geometric"  # the acting L2 backend: geometric | learned | cascade (VLM double)
     episodes: int = 10
     first_seed: int = 1000  # held out from the learned monitor's training seeds (0..99)
     classes: tuple[str, ...] = IN_HAND_CLASSES

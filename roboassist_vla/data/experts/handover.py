@@ -69,8 +69,12 @@ class HandoverExpert(HeldObjectExpert):
     phases = ("approach", "wait", "over", "present", "release", "retract")
     # Phases whose goal follows the live palm: re-aimed every control step.
     TRACKING = ("approach", "wait", "over", "present")
-    WAIT_DISTANCE = 0.2  # m short of the zone centre along the corridor while waiting
-    WAIT_CLEARANCE = 0.1  # m above the surgeon's palm surface (object underside) while waiting
+    # The standoff while waiting: how far short of the palm along the corridor (m) and how high above
+    # its surface (object underside, m). At 0.12 m the open palm's fingers touch the hand as it is held
+    # out and the arm chatters (e^O). The pelvis is ~0.45 m from the palm: nearer the body (0.28 m
+    # back, or 0.15-0.17 m back and higher) the palm-up arm folds until its shoulder meets the torso.
+    WAIT_DISTANCE = 0.2
+    WAIT_CLEARANCE = 0.1
     # m above the surgeon's palm surface (object underside) when moving in over it: clear of the curled
     # fingertips at the palm's robot-side end (~3 cm high), low enough that the robot's fingers, which
     # point at the surgeon in a side wrap, stay under the surgeon's rising forearm.
