@@ -43,6 +43,15 @@ class NodeSpec:
     voice_confirm: tuple[str, ...]
     voice_contradict: tuple[str, ...]
     visual_event: str
+    #: Word stems that name the node's activity or state (``disinfect`` matches "disinfection",
+    #: "disinfecting", "disinfected"); the utterance reader needs one to attribute a reading here.
+    voice_topics: tuple[str, ...] = ()
+    #: Node-specific completion predicates ("numb", "in place"), read only beside a topic.
+    voice_states: tuple[str, ...] = ()
+    #: Stems whose negation affirms the node ("can't feel anything" ⇒ the anesthetic works).
+    voice_inverse: tuple[str, ...] = ()
+    #: Stems of the next action ("ready to close" ⇒ this node); empty ⇒ the next stage's topics.
+    voice_next: tuple[str, ...] = ()
 
     def template(self, needs: tuple[str, ...] = ()) -> HumanNode:
         """A fresh node u_i for U (source set by whoever inserts it: prediction or evidence)."""
@@ -166,7 +175,18 @@ def _parse_node(data: Any, path: str, src: str, stage_id: str) -> NodeSpec:
         voice_confirm=tuple(s.lower() for s in _strings(data, "voice_confirm", path, src)),
         voice_contradict=tuple(s.lower() for s in _strings(data, "voice_contradict", path, src)),
         visual_event=_get(data, "visual_event", path, src, str),
+        **{key: _optional_lower(data, key, path, src) for key in _LEXICON_KEYS},
     )
+
+
+_LEXICON_KEYS = ("voice_topics", "voice_states", "voice_inverse", "voice_next")
+
+
+def _optional_lower(data: Any, key: str, path: str, src: str) -> tuple[str, ...]:
+    """An optional list of lexicon strings, lower-cased; absent ⇒ empty."""
+    if key not in data:
+        return ()
+    return tuple(s.lower() for s in _strings(data, key, path, src))
 
 
 def _parse_procedure(data: Any, path: str, src: str) -> Procedure:

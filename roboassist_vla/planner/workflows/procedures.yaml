@@ -46,6 +46,8 @@ procedures:
           voice_confirm: ["field is ready", "field prepared", "ready to disinfect"]
           voice_contradict: ["field is not ready", "not draped yet"]
           visual_event: field_prepared
+          voice_topics: [field, drape, draping, prepar]
+          voice_states: [ready, "are on", "is on"]
         needs:
           - {object: surgical_drape, mode: place, gated_by: []}
           - {object: bottle, mode: handover, gated_by: [field_prepared]}
@@ -60,6 +62,7 @@ procedures:
           voice_confirm: ["disinfection completed", "disinfection is done", "done disinfecting"]
           voice_contradict: ["disinfection is not done", "still disinfecting", "not finished disinfecting"]
           visual_event: disinfection_completed
+          voice_topics: [disinfect, antiseptic]
         needs:
           # The paper's example: one human-process node gates two deliveries.
           - {object: surgical_instrument, mode: handover, gated_by: [disinfection_completed]}
@@ -75,6 +78,9 @@ procedures:
           voice_confirm: ["excision completed", "lesion is out", "ready to close"]
           voice_contradict: ["not out yet", "still excising"]
           visual_event: excision_completed
+          voice_topics: [excis, lesion, cut]
+          voice_states: [out, removed]
+          voice_next: [clos]
         needs:
           - {object: aluminum_box, mode: place, gated_by: []}
           - {object: syringe, mode: handover, gated_by: [excision_completed]}
@@ -93,6 +99,7 @@ procedures:
           voice_confirm: ["wound assessed", "let's irrigate", "ready to irrigate"]
           voice_contradict: ["wait, not yet", "still assessing"]
           visual_event: wound_assessed
+          voice_topics: [assess, inspect, looking]
         needs:
           - {object: blue_capped_cup, mode: handover, gated_by: [wound_assessed]}
           - {object: syringe, mode: handover, gated_by: [wound_assessed]}
@@ -107,6 +114,7 @@ procedures:
           voice_confirm: ["irrigation completed", "irrigation is done", "done irrigating"]
           voice_contradict: ["irrigation is not done", "still irrigating"]
           visual_event: irrigation_completed
+          voice_topics: [irrigat, flush, rins]
         needs:
           - {object: gauze, mode: handover, gated_by: [irrigation_completed]}
           - {object: surgical_drape, mode: place, gated_by: []}
@@ -121,6 +129,8 @@ procedures:
           voice_confirm: ["dressing is on", "dressing applied"]
           voice_contradict: ["dressing is not on"]
           visual_event: dressing_applied
+          voice_topics: [dress]
+          voice_states: ["on", applied, "in place"]
         needs:
           - {object: aluminum_box, mode: place, gated_by: [irrigation_completed, dressing_applied]}
 
@@ -138,6 +148,8 @@ procedures:
           voice_confirm: ["site is exposed", "ready for disinfection"]
           voice_contradict: ["site is not exposed"]
           visual_event: site_exposed
+          voice_topics: [expos]
+          voice_states: [visible, see]
         needs:
           - {object: bottle, mode: handover, gated_by: [site_exposed]}
       - id: disinfection
@@ -151,6 +163,7 @@ procedures:
           voice_confirm: ["disinfection completed", "disinfection is done", "done disinfecting"]
           voice_contradict: ["disinfection is not done", "still disinfecting"]
           visual_event: disinfection_completed
+          voice_topics: [disinfect, antiseptic]
         needs:
           - {object: syringe, mode: handover, gated_by: [disinfection_completed]}
           - {object: gauze, mode: handover, gated_by: [disinfection_completed]}
@@ -166,6 +179,9 @@ procedures:
           voice_confirm: ["anesthesia is working", "it's numb", "ready to suture"]
           voice_contradict: ["not numb yet", "still feels it"]
           visual_event: anesthesia_effective
+          voice_topics: [anesthe, anaesthe, local, numb, inject]
+          voice_states: [numb, working, effective, "kicked in", "taken effect", "take effect"]
+          voice_inverse: [feel]
         needs:
           - {object: surgical_instrument, mode: handover, gated_by: [anesthesia_effective]}
           - {object: surgical_drape, mode: handover, gated_by: [anesthesia_effective]}
@@ -180,5 +196,7 @@ procedures:
           voice_confirm: ["suturing completed", "last stitch", "closing done"]
           voice_contradict: ["not finished suturing", "one more stitch"]
           visual_event: suturing_completed
+          voice_topics: [sutur, stitch, clos]
+          voice_states: [closed, "last stitch", "are in"]
         needs:
           - {object: aluminum_box, mode: place, gated_by: [suturing_completed]}
