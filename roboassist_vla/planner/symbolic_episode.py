@@ -55,8 +55,15 @@ from roboassist_vla.planner.observations import (
     TaskFeedback,
 )
 from roboassist_vla.planner.robot_task import RobotTask, TaskStatus
+from roboassist_vla.planner.utterance_generator import Intent, surgeon_utterance
 from roboassist_vla.planner.vocabulary import HANDOVER_SLOTS, HANDS, STANDBY, STERILE_TABLE
-from roboassist_vla.planner.workflow_knowledge import DeliveryMode, NeedSpec, Procedure, WorkflowKnowledge
+from roboassist_vla.planner.workflow_knowledge import (
+    DeliveryMode,
+    NeedSpec,
+    NodeSpec,
+    Procedure,
+    WorkflowKnowledge,
+)
 from roboassist_vla.planner.world_state import WorldState
 
 
@@ -88,6 +95,12 @@ class SymbolicEpisodeConfig:
     p_overrun: float = 0.2
     overrun_fraction: tuple[float, float] = (0.2, 0.8)
     confirm_after_s: float = 8.0
+    #: The surgeon speaks seeded paraphrases (``utterance_generator``): confirmations, retractions
+    #: of false confirmations, and chatter; ``False`` ⇒ only the workflow file's first phrases.
+    paraphrase: bool = True
+    #: Per stage, probability of one distractor utterance before completion: a question, a hedge
+    #: or a "still going" statement about the stage's node (none of them confirms it).
+    p_chatter: float = 0.5
     p_relocation: float = 0.2
     navigate_success: float = 0.995
     grasp_success: float = 0.95
@@ -153,6 +166,12 @@ class StagePlan:
     visual_delay: float | None
     false_positive_at: float | None
     contradiction_delay: float
+    #: What the surgeon says at completion, in a false confirmation, and to retract it.
+    confirm_text: str = ""
+    false_text: str = ""
+    retract_text: str = ""
+    #: Distractor utterances: (seconds after the stage start, text).
+    chatter: tuple[tuple[float, str], ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -215,6 +234,8 @@ def draw_episode(seed: int, config: SymbolicEpisodeConfig, workflow: WorkflowKno
         workflow.procedure(config.procedure_id) if config.procedure_id else rng.choice(workflow.procedures)
     )
     procedure = trial_procedure(procedure, config, rng)
+    # A separate stream for the words, so the timing draws are the same with or without paraphrases.
+    speech = random.Random(f"speech-{seed}")
     stages = []
     for spec in procedure.stages:
         lo, hi = spec.duration_s
@@ -224,7 +245,14 @@ def draw_episode(seed: int, config: SymbolicEpisodeConfig, workflow: WorkflowKno
         voice = rng.uniform(*config.voice_delay_s) if rng.random() < config.p_voice else None
         visual = rng.uniform(*config.visual_delay_s) if rng.random() < config.p_visual else None
         fp = d * rng.uniform(0.4, 0.85) if rng.random() < config.p_false_positive else None
-        stages.append(StagePlan(d, voice, visual, fp, rng.uniform(*config.contradiction_delay_s)))
+        stages.append(
+            _speech(
+                StagePlan(d, voice, visual, fp, rng.uniform(*config.contradiction_delay_s)),
+                spec.completion,
+                config,
+                speech,
+            )
+        )
     nominal = sum(s.expected_duration_s for s in procedure.stages)
     update_at = rng.uniform(*config.update_window) * nominal if config.order_update else None
     budget = sum(s.duration_s[1] for s in procedure.stages) + config.budget_per_need_s * len(procedure.needs)
@@ -238,6 +266,26 @@ def draw_episode(seed: int, config: SymbolicEpisodeConfig, workflow: WorkflowKno
         rng.randrange(2**31),
         reloc,
         rng.random(),
+    )
+
+
+def _speech(plan: StagePlan, node: NodeSpec, config: SymbolicEpisodeConfig, rng: random.Random) -> StagePlan:
+    """``plan`` with the stage's utterances drawn from ``rng``."""
+    if not config.paraphrase:
+        contra = node.voice_contradict[0] if node.voice_contradict else ""
+        return replace(plan, confirm_text=node.voice_confirm[0], false_text=node.voice_confirm[0],
+                       retract_text=contra)  # fmt: skip
+    chatter: tuple[tuple[float, str], ...] = ()
+    if rng.random() < config.p_chatter:
+        intent = rng.choice((Intent.QUESTION, Intent.HEDGE, Intent.PROGRESS))
+        chatter = ((plan.duration * rng.uniform(0.2, 0.9), surgeon_utterance(node, intent, rng)),)
+    retract = rng.choice((Intent.DENY, Intent.RETRACT, Intent.BARE_DENY))
+    return replace(
+        plan,
+        confirm_text=surgeon_utterance(node, Intent.CONFIRM, rng),
+        false_text=surgeon_utterance(node, Intent.CONFIRM, rng),
+        retract_text=surgeon_utterance(node, retract, rng),
+        chatter=chatter,
     )
 
 
@@ -298,10 +346,10 @@ class _Episode:
         self.at(end, "stage_complete", k)
         if plan.voice_delay is not None:
             self.at(
-                end + plan.voice_delay,
-                "evidence",
-                VoiceUtterance(node.voice_confirm[0], end + plan.voice_delay),
+                end + plan.voice_delay, "evidence", VoiceUtterance(plan.confirm_text, end + plan.voice_delay)
             )
+        for offset, text in plan.chatter:
+            self.at(time + offset, "evidence", VoiceUtterance(text, time + offset))
         if plan.visual_delay is not None:
             t = end + plan.visual_delay
             self.at(t, "evidence", VisualEvent(node.visual_event, True, t))
@@ -312,8 +360,8 @@ class _Episode:
                 self.at(t, "evidence", VisualEvent(node.visual_event, True, t))
                 self.at(t2, "evidence", VisualEvent(node.visual_event, False, t2))
             else:
-                self.at(t, "evidence", VoiceUtterance(node.voice_confirm[0], t))
-                self.at(t2, "evidence", VoiceUtterance(node.voice_contradict[0], t2))
+                self.at(t, "evidence", VoiceUtterance(plan.false_text, t))
+                self.at(t2, "evidence", VoiceUtterance(plan.retract_text, t2))
 
     # --- ground-truth surgeon ----------------------------------------------------------------
     def needs_of(self, k: int) -> list[NeedSpec]:

@@ -230,9 +230,7 @@ def _completion(words: list[str], node: NodeLexicon) -> bool:
         return True
     if any(_find(words, s) >= 0 for s in node.states):
         return True
-    if any(w.endswith("ed") and any(w.startswith(s) for s in node.topics) for w in words):
-        return True
-    return False
+    return any(w.endswith("ed") and any(w.startswith(s) for s in node.topics) for w in words)
 
 
 def _read_clause(words: list[str], lex: tuple[NodeLexicon, ...]) -> _Clause:
@@ -271,7 +269,9 @@ def _read_clause(words: list[str], lex: tuple[NodeLexicon, ...]) -> _Clause:
     if not readings and not marker and not question:
         if negated or progress:
             topicless = False
-        elif not hedged and (completes or any(w in _COMPLETION for w in words) or words[0] in ("yes", "yeah")):
+        elif not hedged and (
+            completes or any(w in _COMPLETION for w in words) or words[0] in ("yes", "yeah")
+        ):
             topicless = True
     hedge_only = not readings and not marker and hedged and not negated
     return _Clause(readings, marker, retraction, correction, topicless, hedge_only)

@@ -50,6 +50,8 @@ class NodeSpec:
     voice_states: tuple[str, ...] = ()
     #: Stems whose negation affirms the node ("can't feel anything" ⇒ the anesthetic works).
     voice_inverse: tuple[str, ...] = ()
+    #: The noun the paraphrase generator speaks about ("disinfection"); empty ⇒ the first topic.
+    voice_subject: str = ""
     #: Stems of the next action ("ready to close" ⇒ this node); empty ⇒ the next stage's topics.
     voice_next: tuple[str, ...] = ()
 
@@ -175,6 +177,7 @@ def _parse_node(data: Any, path: str, src: str, stage_id: str) -> NodeSpec:
         voice_confirm=tuple(s.lower() for s in _strings(data, "voice_confirm", path, src)),
         voice_contradict=tuple(s.lower() for s in _strings(data, "voice_contradict", path, src)),
         visual_event=_get(data, "visual_event", path, src, str),
+        voice_subject=str(data.get("voice_subject", "")).lower(),
         **{key: _optional_lower(data, key, path, src) for key in _LEXICON_KEYS},
     )
 

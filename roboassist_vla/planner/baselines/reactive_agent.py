@@ -24,7 +24,7 @@ from roboassist_vla.planner.anticipation import anticipate, horizon, observed_st
 from roboassist_vla.planner.backends.base import PlannerBackend, PlanRequest
 from roboassist_vla.planner.backends.deterministic import DeterministicBackend
 from roboassist_vla.planner.divergence_point import prefix_end_state
-from roboassist_vla.planner.evidence import interpret
+from roboassist_vla.planner.evidence import FOCUS_WINDOW_S, interpret
 from roboassist_vla.planner.exceptions import BackendFailure
 from roboassist_vla.planner.history import HistoryRecord, InstructionRecord, PlanningCall, failures
 from roboassist_vla.planner.human_track import HumanTrack
@@ -48,6 +48,8 @@ class ReactiveState:
     task_seq: int = 0
     aborted: str | None = None
     blocked: WorldState | None = None
+    #: The flag last set by an observation and when: the focus an utterance naming no node is about.
+    last_affirmed: tuple[str, float] | None = None
 
     @property
     def executing(self) -> RobotTask | None:
@@ -69,22 +71,27 @@ class ReactiveAgent:
     def initial_state(self, world: WorldState, time: float = 0.0) -> ReactiveState:
         return ReactiveState(time, world, (), (), TaskMemory(stage_since=time))
 
-    def _flat_status(self, state: ReactiveState, obs: Observations) -> dict[str, bool]:
-        status = dict(state.status)
+    def _flat_status(
+        self, state: ReactiveState, obs: Observations
+    ) -> tuple[dict[str, bool], tuple[str, float] | None]:
+        status, last = dict(state.status), state.last_affirmed
         for event in obs.evidence:
-            for record in interpret(event, self.procedure):
+            focus = last[0] if last is not None and event.time - last[1] <= FOCUS_WINDOW_S else None
+            for record in interpret(event, self.procedure, focus):
                 status[record.event] = record.affirms
+                if record.affirms:
+                    last = (record.event, record.time)
         stage = state.memory.stage_index
         if stage < len(self.procedure.stages):
             spec = self.procedure.stages[stage]
             if obs.time - state.memory.stage_since >= spec.duration_s[1]:
                 status[spec.completion.node_id] = True  # overdue: predicted complete, stored like evidence
-        return status
+        return status, last
 
     def step(self, state: ReactiveState, obs: Observations) -> StepResult:
         fb = apply_feedback(state.tasks, state.memory, state.history, state.world, replace(obs, world=None))
         world = fb.world if obs.world is None else obs.world
-        status = self._flat_status(state, obs)
+        status, last_affirmed = self._flat_status(state, obs)
         confirmed = {e for e, v in status.items() if v}
         delivered_now = fb.memory.delivered - state.memory.delivered
         memory = update_stage(fb.memory, observed_stage(self.procedure, confirmed), obs.time, delivered_now)
@@ -119,6 +126,7 @@ class ReactiveAgent:
             time=obs.time,
             world=world,
             status=tuple(sorted(status.items())),
+            last_affirmed=last_affirmed,
             tasks=fb.tasks,
             memory=memory,
             history=tuple(history),

@@ -21,6 +21,13 @@
 #         voice_confirm:    phrases whose utterance affirms the node (lower-case substrings)
 #         voice_contradict: phrases whose utterance contradicts it; matched before voice_confirm
 #         visual_event:     label the visual event detector emits for it
+#         voice_topics:     (optional) word stems naming the node's activity or state; the
+#                           utterance reader attributes a clause to the node through them
+#         voice_subject:    (optional) the noun the paraphrase generator speaks about
+#         voice_states:     (optional) node-specific completion predicates ("numb", "in place")
+#         voice_inverse:    (optional) stems whose negation affirms the node ("can't feel")
+#         voice_next:       (optional) stems of the next action ("ready to close"); default:
+#                           the next stage's voice_topics
 #       needs:        assistance needs, in the required delivery order (the order runs across
 #                     stages: all needs of stage k come before those of stage k+1)
 #         object:    one of bottle, blue_capped_cup, surgical_instrument, syringe, gauze,
@@ -47,6 +54,7 @@ procedures:
           voice_contradict: ["field is not ready", "not draped yet"]
           visual_event: field_prepared
           voice_topics: [field, drape, draping, prepar]
+          voice_subject: "field"
           voice_states: [ready, "are on", "is on"]
         needs:
           - {object: surgical_drape, mode: place, gated_by: []}
@@ -63,6 +71,7 @@ procedures:
           voice_contradict: ["disinfection is not done", "still disinfecting", "not finished disinfecting"]
           visual_event: disinfection_completed
           voice_topics: [disinfect, antiseptic]
+          voice_subject: "disinfection"
         needs:
           # The paper's example: one human-process node gates two deliveries.
           - {object: surgical_instrument, mode: handover, gated_by: [disinfection_completed]}
@@ -79,6 +88,7 @@ procedures:
           voice_contradict: ["not out yet", "still excising"]
           visual_event: excision_completed
           voice_topics: [excis, lesion, cut]
+          voice_subject: "excision"
           voice_states: [out, removed]
           voice_next: [clos]
         needs:
@@ -100,6 +110,7 @@ procedures:
           voice_contradict: ["wait, not yet", "still assessing"]
           visual_event: wound_assessed
           voice_topics: [assess, inspect, looking]
+          voice_subject: "wound assessment"
         needs:
           - {object: blue_capped_cup, mode: handover, gated_by: [wound_assessed]}
           - {object: syringe, mode: handover, gated_by: [wound_assessed]}
@@ -115,6 +126,7 @@ procedures:
           voice_contradict: ["irrigation is not done", "still irrigating"]
           visual_event: irrigation_completed
           voice_topics: [irrigat, flush, rins]
+          voice_subject: "irrigation"
         needs:
           - {object: gauze, mode: handover, gated_by: [irrigation_completed]}
           - {object: surgical_drape, mode: place, gated_by: []}
@@ -130,6 +142,7 @@ procedures:
           voice_contradict: ["dressing is not on"]
           visual_event: dressing_applied
           voice_topics: [dress]
+          voice_subject: "dressing"
           voice_states: ["on", applied, "in place"]
         needs:
           - {object: aluminum_box, mode: place, gated_by: [irrigation_completed, dressing_applied]}
@@ -149,6 +162,7 @@ procedures:
           voice_contradict: ["site is not exposed"]
           visual_event: site_exposed
           voice_topics: [expos]
+          voice_subject: "exposure"
           voice_states: [visible, see]
         needs:
           - {object: bottle, mode: handover, gated_by: [site_exposed]}
@@ -164,6 +178,7 @@ procedures:
           voice_contradict: ["disinfection is not done", "still disinfecting"]
           visual_event: disinfection_completed
           voice_topics: [disinfect, antiseptic]
+          voice_subject: "disinfection"
         needs:
           - {object: syringe, mode: handover, gated_by: [disinfection_completed]}
           - {object: gauze, mode: handover, gated_by: [disinfection_completed]}
@@ -180,6 +195,7 @@ procedures:
           voice_contradict: ["not numb yet", "still feels it"]
           visual_event: anesthesia_effective
           voice_topics: [anesthe, anaesthe, local, numb, inject]
+          voice_subject: "anesthesia"
           voice_states: [numb, working, effective, "kicked in", "taken effect", "take effect"]
           voice_inverse: [feel]
         needs:
@@ -197,6 +213,7 @@ procedures:
           voice_contradict: ["not finished suturing", "one more stitch"]
           visual_event: suturing_completed
           voice_topics: [sutur, stitch, clos]
+          voice_subject: "suturing"
           voice_states: [closed, "last stitch", "are in"]
         needs:
           - {object: aluminum_box, mode: place, gated_by: [suturing_completed]}
