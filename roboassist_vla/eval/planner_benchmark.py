@@ -262,9 +262,7 @@ class _Recording(DeterministicBackend):
     def plan(self, request: PlanRequest) -> PlanResult:
         result = super().plan(request)
         count = self.counter.count
-        self.tally["system prompt (K)"] = self.tally.get("system prompt (K)", 0) + count(
-            system_prompt(request.skills)
-        )
+        self.tally["system prompt (K)"] = self.tally.get("system prompt (K)", 0) + count(system_prompt())
         for key, value in context_json(request).items():
             self.tally[key] = self.tally.get(key, 0) + count(compact_json(value))
         self.tally["reply"] = self.tally.get("reply", 0) + count(plan_json(result.tasks, result.blocked))

@@ -20,7 +20,7 @@ import time as _time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field, replace
 
-from roboassist_vla.planner.agent_state import AgentConfig, AgentState
+from roboassist_vla.planner.agent_state import AgentConfig, AgentState, ReplanPolicy
 from roboassist_vla.planner.anticipation import anticipate, horizon, observed_stage, stage_of, update_stage
 from roboassist_vla.planner.backends.base import PlannerBackend
 from roboassist_vla.planner.backends.deterministic import DeterministicBackend
@@ -109,8 +109,28 @@ def dispatch_earliest(
     if not ready(task) or world.unmet(task.precondition):
         return tasks, history, ()
     running = task.with_status(TaskStatus.EXECUTING)
-    record = SkillInvocation(time, task.task_id, task.skill, task.params)
+    record = SkillInvocation(time, task.task_id, task.skill, task.params, task.requirement_id)
     return (*tasks[:j], running, *tasks[j + 1 :]), (*history, record), (Dispatch(running),)
+
+
+def still_needed(task: RobotTask, state: AgentState) -> bool:
+    """An executing task the revised plan keeps rather than interrupts.
+
+    A preparatory task (walk, grasp, stow) is still needed while its requirement is open with the
+    same content and none of its gating nodes was revoked: whatever else changed (the order, a
+    later requirement), the new plan starts from its expected effect, so the grasp of an object
+    whose delivery moved later is kept and the object carried. A delivery is needed only while its
+    requirement is the next one to deliver: delivering anything else now breaks the order.
+    """
+    if state.phi.gate(task.task_id).invalidated_by(state.track):
+        return False
+    req = state.memory.requirement(task.requirement_id) if task.requirement_id else None
+    open_ids = [r.req_id for r in state.memory.open]
+    if req is None or req.req_id not in open_ids:
+        return task.requirement_id is None and task.role is not TaskRole.DELIVER
+    if task.requirement_key and task.requirement_key != req.key:
+        return False
+    return task.role is not TaskRole.DELIVER or open_ids[0] == req.req_id
 
 
 @dataclass(frozen=True)
@@ -202,10 +222,15 @@ class RoboAssistAgent:
             k = suffix_start(self.config.replanning, state.tasks, div)
             executing = state.executing
             if executing is not None and state.tasks.index(executing) >= k:
-                reason = f"{div.reason.value}: {div.detail}"
-                return StepResult(
-                    (Interrupt(executing.task_id, reason),), replace(state, interrupting=executing.task_id)
-                )
+                if still_needed(executing, state):
+                    # The new plan starts from its expected effect instead of walking back for it.
+                    k = state.tasks.index(executing) + 1
+                else:
+                    reason = f"{div.reason.value}: {div.detail}"
+                    return StepResult(
+                        (Interrupt(executing.task_id, reason),),
+                        replace(state, interrupting=executing.task_id),
+                    )
             trigger = "request_update" if updated else div.reason.value
             try:
                 outcome = regenerate(
@@ -217,6 +242,8 @@ class RoboAssistAgent:
                     self.method,
                     self.config.history_window,
                     started,
+                    tight=self.config.replanning is ReplanPolicy.RESIDUAL,
+                    k_star=div.index,
                 )
             except BackendFailure as err:
                 call = PlanningCall.failed(state.time, self.method, trigger, k, err, started)

@@ -47,6 +47,10 @@ class PlanValidationError(PlannerError):
         super().__init__(f"{where}, field {field!r}: {reason}")
 
 
+class RejoinError(PlanValidationError):
+    """A regenerated window leaves a state in which the kept tail cannot run (widen the window)."""
+
+
 class BackendFailure(PlannerError):  # noqa: N818 (mink-style names: the class says what is wrong)
     """A planner backend gave no valid plan within its bounded number of attempts."""
 

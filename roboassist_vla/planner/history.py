@@ -22,6 +22,7 @@ class SkillInvocation:
     task_id: str
     skill: str
     params: tuple[tuple[str, ParamValue], ...]
+    requirement_id: str | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -54,6 +55,8 @@ class PlanningCall:
     attempts: int = 1
     #: Part of ``input_tokens`` served from the server's prompt cache (the static system prompt).
     cached_input_tokens: int = 0
+    #: Pending tasks after the regenerated window kept unchanged (residual replanning's rejoin).
+    kept: int = 0
 
     @property
     def tokens(self) -> int:
@@ -78,12 +81,12 @@ class PlanningCall:
     @classmethod
     def succeeded(
         cls, time: float, method: str, trigger: str, k_star: int | None, retained: int, regenerated: int,
-        usage: Any, latency_s: float, attempts: int,
+        usage: Any, latency_s: float, attempts: int, kept: int = 0,
     ) -> PlanningCall:  # fmt: skip
         """A committed call; ``usage`` carries its input, output and cached input tokens."""
         return cls(
             time, method, trigger, k_star, retained, regenerated, usage.input_tokens, usage.output_tokens,
-            latency_s, attempts, usage.cached_input_tokens,
+            latency_s, attempts, usage.cached_input_tokens, kept,
         )  # fmt: skip
 
 

@@ -4,7 +4,8 @@
 declared parameters, values in their domains). ``check_plan`` then checks the plan against the
 request: progressing the start state through the tasks, each precondition p_j holds when the task
 is reached, and the delivery tasks serve exactly the requested requirements, once each, in the
-required order, with the right object and delivery mode.
+required order, with the right object and delivery mode; and the tasks the request keeps after
+the plan (residual replanning's rejoin point) still run from the state the plan leaves.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from __future__ import annotations
 import json
 
 from roboassist_vla.planner.backends.base import PlannedTask, PlanRequest
-from roboassist_vla.planner.exceptions import InvalidPlanJSON, PlanValidationError
+from roboassist_vla.planner.exceptions import InvalidPlanJSON, PlanValidationError, RejoinError
 from roboassist_vla.planner.robot_task import TaskRole
 from roboassist_vla.planner.skills import SkillLibrary
 from roboassist_vla.planner.vocabulary import is_slot
@@ -112,3 +113,13 @@ def check_plan(tasks: tuple[PlannedTask, ...], request: PlanRequest, blocked: st
         raise PlanValidationError(
             None, "tasks", f"deliveries {delivered} must be exactly {wanted} in this order"
         )
+    if blocked is None:
+        for kept in request.kept_after:
+            unmet = state.unmet(kept.precondition)
+            if unmet:
+                raise RejoinError(
+                    None,
+                    "tasks",
+                    f"kept task {kept.task_id} ({kept.skill}) then fails: {'; '.join(map(str, unmet))}",
+                )
+            state = state.apply(kept.effect)

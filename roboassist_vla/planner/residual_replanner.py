@@ -1,14 +1,17 @@
-"""Residual replanning: keep R^{<k}, regenerate the suffix compatible with the prefix's effects.
+"""Residual replanning: keep R^{<k}, regenerate the affected window compatible with the prefix's effects.
 
 Given a start index k (k* for RoboAssist, the first pending task for FullReplan):
 
 1. the prefix R^{<k} is retained unchanged — completed/failed/canceled records and the still-valid
-   pending (or executing) tasks; the old suffix, all pending, is dropped;
+   pending (or executing) tasks; of the old suffix (all pending), RoboAssist keeps the still-valid
+   tail after the affected window (:mod:`~roboassist_vla.planner.affected_window`) and FullReplan
+   drops everything;
 2. the suffix starts from s' = the revalidated state s_t progressed through the expected effects
    of the retained unfinished tasks, so the new tasks remain compatible with them;
-3. the backend regenerates tasks for the open requirements the prefix does not deliver, in the
-   required order; the plan is validated (schema, preconditions along s', delivery order) before
-   it is committed — nothing reaches the executor unvalidated;
+3. the backend regenerates tasks for the open requirements the prefix (and the kept tail) does
+   not deliver, in the required order; the plan is validated (schema, preconditions along s',
+   delivery order, and the kept tail's preconditions after it) before it is committed — nothing
+   reaches the executor unvalidated;
 4. φ is updated: entries of dropped tasks are removed, delivery tasks get gates over their
    requirement's nodes stamped with the nodes' current revocation counts.
 """
@@ -18,10 +21,13 @@ from __future__ import annotations
 import time as _time
 from dataclasses import dataclass, replace
 
+from roboassist_vla.planner.affected_window import rejoin_candidates, tail_holds
 from roboassist_vla.planner.agent_state import AgentState, ReplanPolicy
 from roboassist_vla.planner.backends.base import PlannerBackend, PlanRequest, PlanResult
 from roboassist_vla.planner.backends.prompt import task_signature
+from roboassist_vla.planner.backends.tokens import TokenUsage
 from roboassist_vla.planner.divergence_point import Divergence, prefix_end_state
+from roboassist_vla.planner.exceptions import RejoinError
 from roboassist_vla.planner.gating import make_gate
 from roboassist_vla.planner.history import (
     HistoryRecord,
@@ -34,6 +40,7 @@ from roboassist_vla.planner.memory import CancelRequest, OrderUpdate, RequestUpd
 from roboassist_vla.planner.plan_validation import check_plan
 from roboassist_vla.planner.robot_task import RobotTask, TaskRole, TaskStatus
 from roboassist_vla.planner.skills import SkillLibrary
+from roboassist_vla.planner.world_state import WorldState
 
 
 def suffix_start(policy: ReplanPolicy, tasks: tuple[RobotTask, ...], divergence: Divergence) -> int:
@@ -52,8 +59,17 @@ def describe_update(update: RequestUpdate) -> str:
     return f"add {update.obj} ({update.mode.value})"
 
 
-def history_lines(history: tuple[HistoryRecord, ...], window: int) -> tuple[str, ...]:
-    """The last ``window`` records as short text lines for the planning prompt."""
+def history_lines(
+    history: tuple[HistoryRecord, ...], window: int, requirements: set[str] | None = None
+) -> tuple[str, ...]:
+    """The last ``window`` records as short text lines for the planning prompt.
+
+    With ``requirements``, only the records a planner of those requirements reads: instruction
+    updates and the skill invocations and outcomes of their tasks (one rule for every method, so
+    a method that regenerates more requirements reads more history).
+    """
+    if requirements is not None:
+        history = tuple(h for h in history if _concerns(h, requirements))
     lines = []
     for h in history[-window:] if window else ():
         if isinstance(h, InstructionRecord):
@@ -65,6 +81,16 @@ def history_lines(history: tuple[HistoryRecord, ...], window: int) -> tuple[str,
         else:
             lines.append(f"{h.time:.1f}s replanned from #{h.k_star} ({h.trigger})")
     return tuple(lines)
+
+
+def _concerns(record: HistoryRecord, requirements: set[str]) -> bool:
+    if isinstance(record, InstructionRecord):
+        return True
+    if isinstance(record, SkillOutcome):
+        return record.requirement_id in requirements
+    if isinstance(record, SkillInvocation):
+        return record.requirement_id in requirements
+    return False
 
 
 def instantiate_plan(
@@ -109,8 +135,17 @@ def regenerate(
     method: str,
     history_window: int,
     started: float,
+    tight: bool = False,
+    k_star: int | None = None,
 ) -> ReplanOutcome:
-    """Retain ``state.tasks[:k]``, regenerate the rest, commit. ``started`` is a perf_counter stamp."""
+    """Retain ``state.tasks[:k]``, regenerate the rest, commit. ``started`` is a perf_counter stamp.
+
+    With ``tight`` (residual replanning) only the affected window is regenerated: the smallest
+    window after which the old suffix's still-valid tail runs unchanged
+    (:mod:`~roboassist_vla.planner.affected_window`); a window whose plan the tail cannot follow
+    is widened and planned again (each call counted). ``k_star`` is recorded as the call's
+    divergence point when it lies before ``k`` (an executing task at k* that the plan keeps).
+    """
     prefix, old_suffix = state.tasks[:k], state.tasks[k:]
     for t in old_suffix:
         if t.status is not TaskStatus.PENDING:
@@ -121,30 +156,63 @@ def regenerate(
     start = prefix_end_state(prefix, state.world)
     served = {t.requirement_id for t in retained if t.role is TaskRole.DELIVER}
     requirements = tuple(r for r in state.memory.open if r.req_id not in served)
-    request = PlanRequest(
-        method,
-        trigger,
-        start,
-        requirements,
-        retained,
-        state.track,
-        history_lines(state.history, history_window),
-        skills,
-        prefix_cached=any(isinstance(h, PlanningCall) for h in state.history),
-    )
-    result = backend.plan(request)
-    new_tasks, gate_nodes = instantiate_plan(request, result, skills, state.task_seq)
+    if tight:
+        candidates = [
+            (w, tail)
+            for w, tail in rejoin_candidates(old_suffix, requirements, state.memory, state.phi, state.track)
+            if tail_holds(old_end_state(prefix, old_suffix, tail, state.world), tail)
+        ]
+    else:
+        candidates = [(len(requirements), ())]
+    usage = TokenUsage()
+    attempts = 0
+    for w, tail in candidates:
+        request = PlanRequest(
+            method,
+            trigger,
+            start,
+            requirements[:w],
+            retained,
+            state.track,
+            history_lines(state.history, history_window, {r.req_id for r in requirements[:w]}),
+            skills,
+            prefix_cached=any(isinstance(h, PlanningCall) for h in state.history) or attempts > 0,
+            kept_after=tail,
+        )
+        try:
+            result = backend.plan(request)
+            kept = tail if result.blocked is None else ()
+            new_tasks, gate_nodes = instantiate_plan(request, result, skills, state.task_seq)
+        except RejoinError:
+            attempts += 1
+            usage = usage + backend.account(request, result)
+            continue
+        break
     gates = {tid: make_gate(nodes, state.track) for tid, nodes in gate_nodes.items()}
     seq = state.task_seq + len(new_tasks)
-    tasks = (*prefix, *new_tasks)
-    phi = state.phi.restricted_to(t.task_id for t in prefix).extended(gates)
+    tasks = (*prefix, *new_tasks, *kept)
+    phi = state.phi.restricted_to(t.task_id for t in (*prefix, *kept)).extended(gates)
     latency = _time.perf_counter() - started
-    usage = backend.account(request, result)
+    usage = usage + backend.account(request, result)
     call = PlanningCall.succeeded(
-        state.time, method, trigger, k, len(retained), len(new_tasks), usage, latency, result.attempts
-    )
+        state.time, method, trigger, k if k_star is None else min(k, k_star), len(retained), len(new_tasks),
+        usage, latency,
+        result.attempts + attempts, kept=len(kept),
+    )  # fmt: skip
     blocked = (result.blocked, state.world) if result.blocked else None
     new_state = replace(
         state, tasks=tasks, phi=phi, task_seq=seq, history=(*state.history, call), blocked=blocked
     )
     return ReplanOutcome(new_state, call, result)
+
+
+def old_end_state(
+    prefix: tuple[RobotTask, ...],
+    old_suffix: tuple[RobotTask, ...],
+    tail: tuple[RobotTask, ...],
+    world: WorldState,
+) -> WorldState:
+    """The state the old plan expected at the start of ``tail`` (a pre-check before any call: a tail
+    that fails in the old plan from the revalidated state fails after any window)."""
+    body = old_suffix[: len(old_suffix) - len(tail)]
+    return prefix_end_state((*prefix, *body), world)

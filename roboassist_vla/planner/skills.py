@@ -18,7 +18,7 @@ Skills (one grasp skill per object class, shared place/handover, as the experts 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from roboassist_vla.planner.exceptions import InvalidParameter, UnknownSkill
 from roboassist_vla.planner.robot_task import ParamValue, RobotTask, TaskRole, TaskStatus
@@ -190,6 +190,25 @@ class SkillLibrary:
         return RobotTask(
             task_id, skill, theta, TaskStatus.PENDING, pre, eff, requirement_id, role, requirement_key
         )
+
+    def restricted(self, objects: Iterable[str]) -> SkillLibrary:
+        """K narrowed to ``objects``: their grasp skills, and ``object`` parameters over them only.
+
+        What a planning call for some requirements can use: the prompt and the reply schema list
+        these skills, so their size follows the requirements planned, not the whole library.
+        """
+        keep = set(objects)
+        out = []
+        for s in self.skills:
+            if s.name.startswith("grasp_") and s.name.removeprefix("grasp_") not in keep:
+                continue
+            params = tuple(
+                replace(p, choices=tuple(c for c in p.choices if c in keep)) if p.name == "object" else p
+                for p in s.params
+            )
+            if all(p.choices or p.name != "object" for p in params):
+                out.append(replace(s, params=params))
+        return SkillLibrary(tuple(out))
 
     def json_schema(self) -> dict[str, object]:
         """JSON schema of a plan reply, generated from K (one alternative per skill)."""

@@ -37,7 +37,8 @@ def test_plan_bench_writes_report_plot_and_paired_ratios(tmp_path: Path) -> None
     for cell in cells:
         for ratios in cell["ratios"].values():
             for r in ratios.values():
-                assert r["low"] <= r["value"] <= r["high"]
+                # 0/0 (no pair in which either method re-planned a task) is reported as nan.
+                assert r["low"] <= r["value"] <= r["high"] or r["value"] != r["value"]
         res = cell["reports"]["RoboAssist (residual)"]
         assert (
             res["update"]["post_update_uncached_tokens"]["mean"] < res["update"]["post_update_tokens"]["mean"]

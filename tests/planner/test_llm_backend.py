@@ -15,7 +15,7 @@ from roboassist_vla.planner.agent_step import RoboAssistAgent
 from roboassist_vla.planner.backends.base import PlanRequest
 from roboassist_vla.planner.backends.deterministic import DeterministicBackend
 from roboassist_vla.planner.backends.llm_openai import OpenAIChatBackend, OpenAIChatConfig
-from roboassist_vla.planner.backends.prompt import plan_json
+from roboassist_vla.planner.backends.prompt import plan_json, prompt_skills
 from roboassist_vla.planner.exceptions import BackendFailure
 from roboassist_vla.planner.human_track import HumanTrack
 from roboassist_vla.planner.memory import Requirement
@@ -140,7 +140,9 @@ def test_good_plan_is_validated_and_usage_read(
     assert body["model"] == "test-model" and body["messages"][0]["role"] == "system"
     schema = body["response_format"]["json_schema"]["schema"]
     skills = {alt["properties"]["skill"]["const"] for alt in schema["properties"]["tasks"]["items"]["anyOf"]}
-    assert skills == set(default_skill_library().names)
+    # The schema lists the part of K the requested requirements can use.
+    assert skills == set(prompt_skills(request_).names) < set(default_skill_library().names)
+    assert {f"grasp_{r.obj}" for r in request_.requirements} <= skills
     assert server.headers[0]["Authorization"] == "Bearer sk-local"
 
 

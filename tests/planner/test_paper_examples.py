@@ -144,22 +144,27 @@ def test_order_change_while_grasp_executes(excision: Procedure) -> None:
     # The excision stage's aluminum box is anticipated; the surgeon now wants it before the gauze.
     time += 1
     result = agent.step(state, Observations(time, updates=(OrderUpdate(("aluminum_box", "gauze"), time),)))
-    assert result.commands == (Interrupt(grasp.task_id, result.commands[0].reason),)
-    assert "order_changed" in result.commands[0].reason
-    time += 1
-    result = agent.step(
-        result.state, Observations(time, feedback=(TaskFeedback(grasp.task_id, TaskStatus.CANCELED, world),))
-    )
+    # The grasp is still useful (the gauze is still needed, only later): it is not interrupted, and
+    # the new plan carries the gauze instead of walking back for it.
+    assert not any(isinstance(c, Interrupt) for c in result.commands)
     state = result.state
+    assert state.executing is not None and state.executing.task_id == grasp.task_id
     # Completed records are kept in place, never repeated; the new queue serves the new order.
     assert [t.task_id for t in state.tasks if t.status is TaskStatus.COMPLETED] == completed_before
-    deliveries = [
-        t.param("object")
-        for t in state.tasks
-        if t.role is TaskRole.DELIVER and t.status is TaskStatus.PENDING
-    ]
+    pending = [t for t in state.tasks if t.status is TaskStatus.PENDING]
+    deliveries = [t.param("object") for t in pending if t.role is TaskRole.DELIVER]
     assert deliveries[:2] == ["aluminum_box", "gauze"]
+    assert not any(t.skill == "grasp_gauze" for t in pending)
     call = state.planning_calls[-1]
-    # The interrupted grasp stays as a canceled record; k* is the first task after it.
-    assert state.tasks[state.index_of(grasp.task_id)].status is TaskStatus.CANCELED
-    assert call.k_star == state.index_of(grasp.task_id) + 1 and call.trigger == "order_changed"
+    # k* lands on the executing grasp (its requirement moved); the grasp is kept, regeneration
+    # starts after it, and the still-valid tasks after the window are kept too.
+    assert call.k_star == state.index_of(grasp.task_id) and call.trigger == "request_update"
+    assert call.kept > 0
+    # The executor finishes the grasp; the box is delivered with the other hand, then the gauze.
+    time += 1
+    world = world.apply(grasp.effect)
+    fb = TaskFeedback(grasp.task_id, TaskStatus.COMPLETED, world)
+    state, _, _ = run_until_blocked(
+        agent, agent.step(state, Observations(time, feedback=(fb,))).state, time, 40
+    )
+    assert state.memory.delivered >= {"excision.aluminum_box"}

@@ -117,22 +117,27 @@ def test_retained_prefix_is_referenced_by_id_and_its_effects_are_the_start_state
 
 
 def test_residual_and_full_replan_share_one_representation() -> None:
-    """Same state, same observations: the requests differ only in where regeneration starts."""
+    """Same state, same observations: one prompt builder; the requests differ only in where
+    regeneration starts (k*) and where it stops (residual's kept tail after the window)."""
     cycles = _update_cycles(30)
-    same = [(r, f) for _, r, f in cycles if len(r.retained) == len(f.retained)]
-    later = [(r, f) for _, r, f in cycles if len(r.retained) > len(f.retained)]
-    assert same and later
+    same = [(r, f) for _, r, f in cycles if len(r.retained) == len(f.retained) and not r.kept_after]
+    later = [(r, f) for _, r, f in cycles if len(r.retained) > len(f.retained) or r.kept_after]
+    assert later
     for res, full in same:
-        # k* at the first pending task: both regenerate the same tasks from the same context.
+        # k* at the first pending task and no tail kept: both regenerate the same tasks from the same context.
         assert build_messages(res) == build_messages(full)
     for _, res, full in cycles:
-        assert build_messages(res)[0] == build_messages(full)[0]  # one system prompt (K) for both
-        assert res.history == full.history  # same memory and execution history
+        assert build_messages(res)[0] == build_messages(full)[0]  # one static system prompt for both
         assert res.track == full.track
-        # Both cover the same open requirements in the same order; residual's prefix delivers some.
-        assert _delivers(res) + [r.req_id for r in res.requirements] == _delivers(full) + [
+        assert not full.kept_after  # FullReplan regenerates every pending task
+        # Both cover the same open requirements in the same order: residual's prefix delivers some,
+        # its window others, its kept tail the rest.
+        kept = [t.requirement_id for t in res.kept_after if t.role is TaskRole.DELIVER]
+        assert _delivers(res) + [r.req_id for r in res.requirements] + kept == _delivers(full) + [
             r.req_id for r in full.requirements
         ]
+        if [r.req_id for r in res.requirements] == [r.req_id for r in full.requirements]:
+            assert res.history == full.history  # one history rule: records of the requested requirements
     for res, full in later:
         assert len(res.requirements) <= len(full.requirements)
         assert {g for r in res.requirements for g in r.gated_by} <= {
@@ -160,7 +165,7 @@ def test_deterministic_backend_counts_the_system_prompt_as_cached_once_warm(exci
     cold, warm = _request(excision, False), _request(excision, True)
     u_cold = backend.account(cold, backend.plan(cold))
     u_warm = backend.account(warm, backend.plan(warm))
-    system = {"role": "system", "content": system_prompt(default_skill_library())}
+    system = {"role": "system", "content": system_prompt()}
     assert u_cold.cached_input_tokens == 0
     assert u_warm.cached_input_tokens == counter.count_message(system) > 0
     # Caching changes what is prefilled, not what is sent.

@@ -3,7 +3,8 @@
 A request carries what the method decided to regenerate: the state the new tasks start from
 (for residual replanning, the expected state after the retained prefix), the requirements to
 serve in order, the retained unfinished tasks (context only: the prompt references them by id, their
-expected effects are already in the start state), the gating nodes and recent history.
+expected effects are already in the start state), the tasks kept after the window (the plan must
+rejoin them), the gating nodes and recent history.
 A backend returns tasks as (skill, params, requirement, role); the replanner instantiates them
 through the skill library, so p_j and e_j always come from K, never from the backend.
 """
@@ -36,6 +37,9 @@ class PlanRequest:
     #: An earlier planning call of this session sent the same static system prompt, so a
     #: prefix-caching server holds it (deterministic runs count it as cached input).
     prefix_cached: bool = False
+    #: Pending tasks kept after the window (residual replanning's rejoin point): the plan must
+    #: leave a state in which they run unchanged. Empty ⇒ the plan runs to the end of the queue.
+    kept_after: tuple[RobotTask, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)

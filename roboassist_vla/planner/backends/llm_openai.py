@@ -21,7 +21,7 @@ import urllib.request
 from dataclasses import dataclass
 
 from roboassist_vla.planner.backends.base import PlanRequest, PlanResult
-from roboassist_vla.planner.backends.prompt import build_messages, rejection_message
+from roboassist_vla.planner.backends.prompt import build_messages, prompt_skills, rejection_message
 from roboassist_vla.planner.backends.tokens import TokenCounter, TokenUsage
 from roboassist_vla.planner.exceptions import BackendFailure, PlannerError
 from roboassist_vla.planner.plan_validation import check_plan, parse_blocked, parse_plan
@@ -105,7 +105,7 @@ class OpenAIChatBackend:
 
     def plan(self, request: PlanRequest) -> PlanResult:
         messages = build_messages(request)
-        schema = request.skills.json_schema()
+        schema = prompt_skills(request).json_schema()
         usage = TokenUsage()
         errors: list[str] = []
         for attempt in range(1, self.config.max_attempts + 1):

@@ -1,8 +1,9 @@
 """The serialized planning context C_t sent to a planner (and counted for deterministic runs).
 
 The same builder serves every method, so token differences come only from what each method asks
-to regenerate (residual: the suffix after k*; FullReplan: every pending task; Reactive: the
-remaining plan over its flat context), never from different wording.
+to regenerate (residual: the affected window after k*; FullReplan: every pending task; Reactive:
+the remaining plan over its flat context), never from different wording. Every part the prompt
+carries is read for the requested requirements only, so a call that regenerates little is small.
 
 What the context holds, and why (the paper's C_t = ⟨s_t, Z_t, K, M_t, H_t⟩ as each method needs it):
 
@@ -19,9 +20,15 @@ What the context holds, and why (the paper's C_t = ⟨s_t, Z_t, K, M_t, H_t⟩ a
 * ``requirements`` — the open requirements the method regenerates tasks for (residual: those the
   retained prefix does not deliver; FullReplan: every open one), and ``human_process`` only the
   nodes that gate them (the Reactive agent sends its flat ``status`` instead).
-* ``history`` — the same window of H_t for every method.
-* the system message — instructions and the skill library K: static, identical for every call
-  and method, hence a cacheable prefix (see :mod:`~roboassist_vla.planner.backends.tokens`).
+* ``skills`` — the part of K the requested requirements can use (:func:`prompt_skills`: their
+  objects' grasps and the shared skills with ``object`` over those objects and any held one).
+* ``rejoin`` — residual replanning only: the pending tasks kept after the regenerated window, by
+  id, and the facts about hands and slots they need from the window's end state.
+* ``history`` — at most ``history_window`` records of H_t, of those a planner of the requested
+  requirements reads (instruction updates, their tasks' invocations and outcomes): one rule for
+  every method.
+* the system message — the instructions: static, identical for every call and method, hence a
+  cacheable prefix (see :mod:`~roboassist_vla.planner.backends.tokens`).
 """
 
 from __future__ import annotations
@@ -31,6 +38,7 @@ import re
 from collections.abc import Iterable
 from functools import cache
 
+from roboassist_vla.planner.affected_window import entry_facts
 from roboassist_vla.planner.backends.base import PlannedTask, PlanRequest
 from roboassist_vla.planner.memory import Requirement
 from roboassist_vla.planner.robot_task import RobotTask, TaskRole
@@ -56,18 +64,40 @@ _dumps = compact_json
 
 
 @cache
-def system_prompt(skills: SkillLibrary) -> str:
+def system_prompt() -> str:
+    """The static instructions: identical for every call and method (a cacheable prefix)."""
     return (
         "You are the task-level planner of a humanoid surgical assistant. Plan robot tasks that deliver the "
         "listed requirements in the given order, starting from `state`: the state after the retained tasks "
-        "(by id), which run first; do not repeat them. Each delivery is one handover or place task with "
-        "role 'deliver'; navigation, grasps and stowing have role 'prepare' or 'stow'. Every task's "
-        "physical precondition must hold when it is reached. Human readiness is handled by gates, not by "
-        "you. If a requirement cannot be served (its object is nowhere), stop before it and name it in "
-        "'blocked'. Reply with JSON only: "
-        '{"tasks":[{"skill":...,"params":{...},"requirement":<id or null>,"role":...}],"blocked":null}.\n'
-        "Skills: " + "; ".join(skills.describe())
+        "(by id), which run first; do not repeat them. If `rejoin` is given, the tasks it names run after "
+        "yours unchanged: leave the facts it needs true. Use only the listed `skills`. Each delivery is one "
+        "handover or place task with role 'deliver'; navigation, grasps and stowing have role 'prepare' or "
+        "'stow'. Every task's physical precondition must hold when it is reached. Human readiness is "
+        "handled by gates, not by you. If a requirement cannot be served (its object is nowhere), stop "
+        "before it and name it in 'blocked'. Reply with JSON only: "
+        '{"tasks":[{"skill":...,"params":{...},"requirement":<id or null>,"role":...}],"blocked":null}.'
     )
+
+
+def prompt_skills(request: PlanRequest) -> SkillLibrary:
+    """The skills the requested requirements can use: K narrowed to their objects and the held ones."""
+    held = (request.start_state.held_by(h) for h in HANDS)
+    return request.skills.restricted([r.obj for r in request.requirements] + [o for o in held if o])
+
+
+#: Predicates of the kept tail's entry facts a window can change (its hands and the handover slots).
+_REJOIN_PREDICATES = frozenset({"hand_empty", "holding", "site_free"})
+
+
+def rejoin_json(request: PlanRequest) -> dict[str, object] | None:
+    """The kept tail by reference, with the facts it needs from the window's end state."""
+    if not request.kept_after:
+        return None
+    needs = entry_facts(request.kept_after, _REJOIN_PREDICATES)
+    return {
+        "tasks": id_ranges(t.task_id for t in request.kept_after),
+        "needs": [f"{a[0]}({','.join(a[1:])})" for a in needs],
+    }
 
 
 def task_signature(skill: str, params: dict[str, object]) -> str:
@@ -150,10 +180,14 @@ def context_json(request: PlanRequest) -> dict[str, object]:
     gates = sorted({g for r in request.requirements for g in r.gated_by})
     context: dict[str, object] = {
         "trigger": request.trigger,
+        "skills": prompt_skills(request).describe(),
         "state": planning_state_json(request.start_state, request.requirements),
         "retained": retained_json(request.retained),
         "requirements": [r.to_json() for r in request.requirements],
     }
+    rejoin = rejoin_json(request)
+    if rejoin is not None:
+        context["rejoin"] = rejoin
     if request.flat_status is not None:
         context["status"] = dict(request.flat_status)
     else:
@@ -169,7 +203,7 @@ def context_json(request: PlanRequest) -> dict[str, object]:
 
 def build_messages(request: PlanRequest) -> list[dict[str, str]]:
     return [
-        {"role": "system", "content": system_prompt(request.skills)},
+        {"role": "system", "content": system_prompt()},
         {"role": "user", "content": _dumps(context_json(request))},
     ]
 

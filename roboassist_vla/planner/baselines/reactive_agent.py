@@ -169,14 +169,15 @@ class ReactiveAgent:
         prefix = state.tasks[:k]
         retained = tuple(t for t in prefix if t.status.unfinished)
         served = {t.requirement_id for t in retained if t.role is TaskRole.DELIVER}
+        requirements = tuple(r for r in state.memory.open if r.req_id not in served)
         request = PlanRequest(
             self.method,
             trigger,
             prefix_end_state(prefix, state.world),
-            tuple(r for r in state.memory.open if r.req_id not in served),
+            requirements,
             retained,
             HumanTrack(),
-            history_lines(state.history, self.config.history_window),
+            history_lines(state.history, self.config.history_window, {r.req_id for r in requirements}),
             self.skills,
             flat_status=state.status,
             prefix_cached=any(isinstance(h, PlanningCall) for h in state.history),

@@ -187,6 +187,6 @@ class ScriptedFSM:
         if state.world.unmet(task.precondition):
             return StepResult((), replace(state, phase=Phase.FETCH))
         running = task.with_status(TaskStatus.EXECUTING)
-        record = SkillInvocation(state.time, task.task_id, skill, task.params)
+        record = SkillInvocation(state.time, task.task_id, skill, task.params, task.requirement_id)
         new = replace(state, phase=phase, tasks=(*state.tasks, running), history=(*state.history, record))
         return StepResult((Dispatch(running),), new)
