@@ -17,6 +17,10 @@ file (three procedures, 5-8 needs each).
     The whole procedure and one request-order update at a uniformly drawn 10-70 % of the nominal
     procedure time, permuting 2-3 undelivered needs of the current or a later stage — including
     runs that start with the delivery the robot is serving next.
+``paper_request_order``
+    The paper's request-order trial: the whole procedure (multi-stage, multi-object) and one
+    request-order update at a uniformly drawn 10-70 % of the nominal procedure time that reorders
+    2-3 undelivered deliveries of the current or the next stage.
 ``request_order_later``
     As ``request_order``, but the update never moves the next delivery: the surgeon re-orders the
     deliveries after the one being served (the paper's request-order trials: multi-object deliveries
@@ -58,6 +62,11 @@ SCENARIOS: dict[str, Scenario] = {
             "request_order",
             "whole procedure, one order update of 2-3 undelivered needs of a stage (may include the next)",
             SymbolicEpisodeConfig(update_target="any"),
+        ),
+        Scenario(
+            "paper_request_order",
+            "whole procedure, one order update of 2-3 undelivered needs of the current or the next stage",
+            SymbolicEpisodeConfig(update_target="any", update_stages=2),
         ),
         Scenario(
             "request_order_later",

@@ -110,7 +110,9 @@ class SymbolicEpisodeConfig:
     grasp_s: tuple[float, float] = (4.0, 7.0)
     place_s: tuple[float, float] = (3.0, 5.0)
     handover_s: tuple[float, float] = (3.0, 5.0)
-    #: Task budget = Σ stage max durations + this many seconds per need.
+    #: Task budget = the surgeon's own time (Σ over stages of max(drawn duration, nominal maximum)
+    #: + the wait until the completion is observable: the first evidence delay, or the explicit
+    #: confirmation) + this many seconds per need for the robot.
     budget_per_need_s: float = 15.0
     tick_s: float = 2.0
     #: Time for the executor to bring an interrupted skill to a safe stop and report the state.
@@ -129,10 +131,15 @@ class SymbolicEpisodeConfig:
     #: (possibly starting with the next delivery); ``later`` — the same, but never the next
     #: delivery (the one the robot is serving): the surgeon re-orders what comes after it.
     update_target: str = "any"
+    #: Stages an update may reorder, counted from the surgeon's current one: 0 ⇒ the current or any
+    #: later stage; 2 ⇒ the current or the next stage (the paper's request-order trials).
+    update_stages: int = 0
 
     def __post_init__(self) -> None:
         if self.needs < 0:
             raise ValueError(f"needs={self.needs} must be ≥ 0")
+        if self.update_stages < 0:
+            raise ValueError(f"update_stages={self.update_stages} must be ≥ 0")
         if self.needs_draw not in NEEDS_DRAWS:
             raise ValueError(f"needs_draw={self.needs_draw!r} must be one of {list(NEEDS_DRAWS)}")
         if self.update_target not in UPDATE_TARGETS:
@@ -255,7 +262,7 @@ def draw_episode(seed: int, config: SymbolicEpisodeConfig, workflow: WorkflowKno
         )
     nominal = sum(s.expected_duration_s for s in procedure.stages)
     update_at = rng.uniform(*config.update_window) * nominal if config.order_update else None
-    budget = sum(s.duration_s[1] for s in procedure.stages) + config.budget_per_need_s * len(procedure.needs)
+    budget = surgeon_time(stages, procedure, config) + config.budget_per_need_s * len(procedure.needs)
     reloc = rng.uniform(0.1, 0.6) * budget if rng.random() < config.p_relocation else None
     return EpisodeSpec(
         seed,
@@ -267,6 +274,21 @@ def draw_episode(seed: int, config: SymbolicEpisodeConfig, workflow: WorkflowKno
         reloc,
         rng.random(),
     )
+
+
+def surgeon_time(stages: list[StagePlan], procedure: Procedure, config: SymbolicEpisodeConfig) -> float:
+    """Seconds the surgeon's own work takes in an episode, whatever the robot does.
+
+    Per stage: its drawn duration (overruns included) but at least its nominal maximum, plus the
+    time until its completion is observable (the earlier of the voice and visual evidence, or the
+    explicit confirmation when both are missed). The task budget is never shorter, so no episode
+    is lost before the robot acted.
+    """
+    total = 0.0
+    for plan, spec in zip(stages, procedure.stages, strict=True):
+        delays = [d for d in (plan.voice_delay, plan.visual_delay) if d is not None]
+        total += max(plan.duration, spec.duration_s[1]) + (min(delays) if delays else config.confirm_after_s)
+    return total
 
 
 def _speech(plan: StagePlan, node: NodeSpec, config: SymbolicEpisodeConfig, rng: random.Random) -> StagePlan:
@@ -385,7 +407,10 @@ class _Episode:
         # stage's need ahead of an earlier one could deadlock the surgeon. With ``update_target ==
         # "later"`` the next delivery is kept in place and only what follows it is reordered.
         undelivered = [n for n in self.required if n.need_id not in self.delivered]
-        new = permute_order(self.required, undelivered, self.stage, len(self.spec.procedure.stages),
+        n_stages = len(self.spec.procedure.stages)
+        if self.config.update_stages:
+            n_stages = min(n_stages, self.stage + self.config.update_stages)
+        new = permute_order(self.required, undelivered, self.stage, n_stages,
                             self.config.update_target == "later", self.spec.update_rng_seed)  # fmt: skip
         if new is None:
             return

@@ -48,6 +48,15 @@ class PlanBenchConfig:
     same_state_samples: int = 300
     #: With ``planner_error.p_task > 0``, also run every scenario with the error model off.
     errors_off_too: bool = True
+    #: Planner-error sensitivity: comma-separated ``p_task`` values, each run as extra cells beside
+    #: the primary (errors-off) results, e.g. ``0.01,0.02,0.05``. Empty ⇒ none.
+    sensitivity: str = ""
+    #: Seeds per cell of the scaling study (queue length × k* position); 0 ⇒ skip it.
+    scaling_seeds: int = 0
+    #: Score the utterance reader on the hand-written utterance set.
+    utterances: bool = True
+    #: Episodes whose every RoboAssist decision cycle is timed (deterministic backend); 0 ⇒ skip.
+    cycle_seeds: int = 50
     output_dir: Path = field(default_factory=lambda: outputs_root() / "plan_bench")
     latency: LLMLatencyModel = field(default_factory=LLMLatencyModel)
     planner_error: PlannerErrorModel = field(default_factory=PlannerErrorModel)
@@ -58,8 +67,11 @@ class PlanBenchConfig:
     def __post_init__(self) -> None:
         from roboassist_vla.planner.scenarios import SCENARIOS
 
-        if self.scenario != "all" and self.scenario not in SCENARIOS:
-            raise ValueError(f"scenario={self.scenario!r} must be 'all' or one of {list(SCENARIOS)}")
+        if self.scenario not in ("all", "none") and self.scenario not in SCENARIOS:
+            raise ValueError(f"scenario={self.scenario!r} must be 'all', 'none' or one of {list(SCENARIOS)}")
+        if self.scaling_seeds < 0 or self.cycle_seeds < 0:
+            raise ValueError("scaling_seeds and cycle_seeds must be ≥ 0")
+        self.sensitivity_rates()  # validates
         if self.episodes < 1:
             raise ValueError(f"episodes={self.episodes} must be ≥ 1")
         if not 1 <= self.workers <= 16:
@@ -68,6 +80,15 @@ class PlanBenchConfig:
             raise ValueError(f"anticipation_stages={self.anticipation_stages} must be ≥ 0 or null")
         if self.same_state_samples < 0:
             raise ValueError(f"same_state_samples={self.same_state_samples} must be ≥ 0")
+
+    def sensitivity_rates(self) -> list[float]:
+        try:
+            rates = [float(v) for v in self.sensitivity.split(",") if v.strip()]
+        except ValueError:
+            raise ValueError(f"sensitivity={self.sensitivity!r} must be comma-separated numbers") from None
+        if any(not 0.0 < p < 1.0 for p in rates):
+            raise ValueError(f"sensitivity={self.sensitivity!r}: every p_task must be in (0, 1)")
+        return rates
 
 
 def run(cfg: PlanBenchConfig, command: str) -> str:
@@ -81,10 +102,11 @@ def run(cfg: PlanBenchConfig, command: str) -> str:
     from roboassist_vla.planner.scenarios import SCENARIOS
 
     make_backend(cfg.backend, cfg.planner_error)  # refuse a bad combination before any work
-    names = list(SCENARIOS) if cfg.scenario == "all" else [cfg.scenario]
+    names = {"all": list(SCENARIOS), "none": []}.get(cfg.scenario, [cfg.scenario])
     error_settings = [cfg.planner_error]
     if cfg.planner_error.enabled and cfg.errors_off_too:
         error_settings.insert(0, PlannerErrorModel())
+    error_settings += [replace(cfg.planner_error, p_task=p) for p in cfg.sensitivity_rates()]
     agent = AgentConfig(anticipation_stages=cfg.anticipation_stages, history_window=cfg.history_window)
     seeds = list(range(cfg.seed0, cfg.seed0 + cfg.episodes))
     same_samples = cfg.same_state_samples if cfg.backend.type == "deterministic" else 0
@@ -104,6 +126,7 @@ def run(cfg: PlanBenchConfig, command: str) -> str:
 
             cells.append(run_scenario(setup, sc.description, seeds, cfg.workers, same_samples, progress))
     bar.close()
+    studies = _studies(cfg, cells, agent)
     preamble = [
         f"Python {platform.python_version()}, {cfg.workers} worker(s); backend `{cfg.backend.type}`"
         + (
@@ -118,10 +141,14 @@ def run(cfg: PlanBenchConfig, command: str) -> str:
             else f"{cfg.anticipation_stages} stage(s) beyond the observed one"
         )
         + " for every planning method.",
-        "Goal (issue 6): RoboAssist ≤ 0.25× FullReplan's replanning latency and ≤ 0.40× its post-update "
-        "tokens; the paper measured 0.33× and 0.57× (request-order adaptation, n = 10 logged trials).",
+        "Goals: on the paper-like request-order trial RoboAssist ≤ 0.33× FullReplan's replanning latency "
+        "and ≤ 0.57× its post-update tokens (the paper: 1.20 s vs 3.62 s, 11.41k vs 20.02k tokens) with "
+        "success no lower; at 40 queued tasks with a two-delivery swap ≤ 0.25× latency and ≤ 0.40× "
+        "tokens; utterance reading ≥ 98 % correct with 0 false confirmations from negations or questions; "
+        "agent update p95 ≤ 5 ms. The planner-error model is off for the primary cells; its p_task values "
+        "are assumptions (no LLM's error rate was measured here), swept as a sensitivity curve.",
     ]
-    text = markdown(cells, command, preamble)
+    text = markdown(cells, command, preamble) + "\n" + "\n".join(studies)
     out = Path(cfg.output_dir)
     out.mkdir(parents=True, exist_ok=True)
     (out / "report.md").write_text(text + "\n", encoding="utf-8")
@@ -129,6 +156,46 @@ def run(cfg: PlanBenchConfig, command: str) -> str:
     data = [asdict(c) for c in cells]
     (out / "results.json").write_text(json.dumps(data, indent=1, default=str), encoding="utf-8")
     return text
+
+
+def _studies(cfg: PlanBenchConfig, cells: list, agent: object) -> list[str]:  # type: ignore[type-arg]
+    """The sections beside the scenario cells: ratio floor, cycle time, scaling, utterance reading."""
+    from roboassist_vla.eval.planner_benchmark import FULL
+    from roboassist_vla.eval.planner_scaling import scaling_study
+    from roboassist_vla.eval.planner_studies import (
+        cycle_times,
+        floor_markdown,
+        ratio_floor,
+        scaling_markdown,
+        utterance_markdown,
+        utterance_scores,
+    )
+    from roboassist_vla.planner.scenarios import SCENARIOS
+    from roboassist_vla.planner.symbolic_episode import draw_episode
+    from roboassist_vla.planner.workflow_knowledge import default_workflow
+    from roboassist_vla.planner.world_state import WorldState
+
+    lines: list[str] = []
+    paper = next(
+        (c for c in cells if c.scenario == "paper_request_order" and not c.setup.errors.enabled), None
+    )
+    if paper is not None and paper.same_state is not None:
+        comps = paper.same_state.components["full"]
+        n = paper.same_state.compute_ms["full"].n
+        spec = draw_episode(cfg.seed0, paper.setup.episode, default_workflow())
+        world = WorldState.from_layout("standby", spec.procedure.initial_object_sites())
+        floor = ratio_floor(world, cfg.latency, sum(comps.values()) / max(n, 1),
+                            paper.reports[FULL].update["latency_s"].mean)  # fmt: skip
+        lines += floor_markdown(floor, None)
+    if cfg.cycle_seeds and cfg.backend.type == "deterministic":
+        episode = replace(SCENARIOS["paper_request_order"].config, latency=cfg.latency)
+        lines += floor_markdown(None, cycle_times(episode, range(cfg.seed0, cfg.seed0 + cfg.cycle_seeds)))
+    if cfg.scaling_seeds:
+        seeds = list(range(cfg.seed0, cfg.seed0 + cfg.scaling_seeds))
+        lines += scaling_markdown(scaling_study(seeds, cfg.latency, agent))  # type: ignore[arg-type]
+    if cfg.utterances:
+        lines += utterance_markdown(utterance_scores())
+    return lines
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -21,7 +21,8 @@ What the context holds, and why (the paper's C_t = ⟨s_t, Z_t, K, M_t, H_t⟩ a
   retained prefix does not deliver; FullReplan: every open one), and ``human_process`` only the
   nodes that gate them (the Reactive agent sends its flat ``status`` instead).
 * ``skills`` — the part of K the requested requirements can use (:func:`prompt_skills`: their
-  objects' grasps and the shared skills with ``object`` over those objects and any held one).
+  objects' grasps and the shared skills with ``object`` over those objects and any held one;
+  ``retreat`` and ``wait`` serve no delivery and are left out).
 * ``rejoin`` — residual replanning only: the pending tasks kept after the regenerated window, by
   id, and the facts about hands and slots they need from the window's end state.
 * ``history`` — at most ``history_window`` records of H_t, of those a planner of the requested
@@ -67,22 +68,25 @@ _dumps = compact_json
 def system_prompt() -> str:
     """The static instructions: identical for every call and method (a cacheable prefix)."""
     return (
-        "You are the task-level planner of a humanoid surgical assistant. Plan robot tasks that deliver the "
-        "listed requirements in the given order, starting from `state`: the state after the retained tasks "
-        "(by id), which run first; do not repeat them. If `rejoin` is given, the tasks it names run after "
-        "yours unchanged: leave the facts it needs true. Use only the listed `skills`. Each delivery is one "
-        "handover or place task with role 'deliver'; navigation, grasps and stowing have role 'prepare' or "
-        "'stow'. Every task's physical precondition must hold when it is reached. Human readiness is "
-        "handled by gates, not by you. If a requirement cannot be served (its object is nowhere), stop "
-        "before it and name it in 'blocked'. Reply with JSON only: "
-        '{"tasks":[{"skill":...,"params":{...},"requirement":<id or null>,"role":...}],"blocked":null}.'
+        "You plan robot tasks for a humanoid surgical assistant. Deliver the `requirements` in order, "
+        "starting from `state` (after the `retained` tasks, which run first: do not repeat them). Tasks "
+        "named in `rejoin` run after yours unchanged: leave its `needs` true. Use the listed `skills`; each "
+        "task's precondition must hold when reached. One handover or place per requirement has role "
+        "'deliver'; other tasks 'prepare' or 'stow'. Gates handle human readiness. If an object is nowhere, "
+        "stop before its requirement and name it in 'blocked'. Reply with JSON only: "
+        '{"tasks":[{"skill":...,"params":{...},"requirement":<id>,"role":...}],"blocked":null}.'
     )
+
+
+#: Skills no delivery needs (the planner never generates them); left out of every prompt.
+_UNUSED_IN_DELIVERY = frozenset({"retreat", "wait"})
 
 
 def prompt_skills(request: PlanRequest) -> SkillLibrary:
     """The skills the requested requirements can use: K narrowed to their objects and the held ones."""
     held = (request.start_state.held_by(h) for h in HANDS)
-    return request.skills.restricted([r.obj for r in request.requirements] + [o for o in held if o])
+    narrowed = request.skills.restricted([r.obj for r in request.requirements] + [o for o in held if o])
+    return SkillLibrary(tuple(s for s in narrowed.skills if s.name not in _UNUSED_IN_DELIVERY))
 
 
 #: Predicates of the kept tail's entry facts a window can change (its hands and the handover slots).
