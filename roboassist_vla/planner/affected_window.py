@@ -4,16 +4,19 @@ Residual replanning regenerates from k* only up to the point where the new plan 
 retained plan. The tasks after k* (the old suffix, all pending) come in *blocks*: the consecutive
 tasks generated for one requirement (walk to the object, grasp it, walk on, deliver it). Let
 Q' = (q_1 … q_m) be the open requirements the retained prefix does not deliver, in the required
-order. A window of w requirements rejoins the old plan when
+order. A window of w requirements, planned first from k*, rejoins the old plan when
 
-1. the last m - w blocks of the old suffix serve exactly q_{w+1} … q_m, in this order, and each of
-   those blocks is still valid: its requirement is open with the same content (object, mode,
-   gates) and none of its gating nodes was revoked since its gate was stamped (``rejoin_candidates``);
+1. the old suffix's blocks of the other requirements — in their old order, the window's old blocks
+   taken out — serve exactly q_{w+1} … q_m, in this order, and each of them is still valid: its
+   requirement is open with the same content (object, mode, gates) and none of its gating nodes
+   was revoked since its gate was stamped (``rejoin_candidates``). A swap of two deliveries
+   (A, B → B, A) thus regenerates B's block in front of A's and keeps A's block and everything
+   after it: A's tasks were affected only by their position, which the window restores;
 2. progressing the symbolic state through the retained prefix's and the new window's expected
    effects, every kept task's precondition holds when it is reached (``tail_holds``, checked again
    on the regenerated window by :func:`~roboassist_vla.planner.plan_validation.check_plan`).
 
-The kept tail keeps its task ids, its φ entries and its position; only the window is sent to the
+The kept tail keeps its task ids, its φ entries and its order; only the window is sent to the
 planner and regenerated. A tail task without a requirement (none is generated today) belongs to
 the block after it, so it is kept or dropped with that block. FullReplan never keeps a tail.
 """
@@ -77,12 +80,9 @@ def rejoin_candidates(
     ids = [r.req_id for r in requirements]
     m = len(ids)
     for w in range(1, m):
-        tail_ids = ids[w:]
-        n = len(tail_ids)
-        if n > len(runs):
-            continue
-        tail = runs[len(runs) - n :]
-        if [rid for rid, _ in tail] != tail_ids:
+        window = set(ids[:w])
+        tail = [(rid, ts) for rid, ts in runs if rid not in window]
+        if [rid for rid, _ in tail] != ids[w:]:
             continue
         if all(_block_valid(rid, ts, memory, phi, track) for rid, ts in tail):
             yield w, tuple(t for _, ts in tail for t in ts)

@@ -212,7 +212,7 @@ def old_end_state(
     tail: tuple[RobotTask, ...],
     world: WorldState,
 ) -> WorldState:
-    """The state the old plan expected at the start of ``tail`` (a pre-check before any call: a tail
-    that fails in the old plan from the revalidated state fails after any window)."""
-    body = old_suffix[: len(old_suffix) - len(tail)]
-    return prefix_end_state((*prefix, *body), world)
+    """The state the old plan expects before ``tail`` once the window's old tasks have run (a check
+    before any call: a tail that fails after the old window's effects is not offered to the planner)."""
+    kept = {t.task_id for t in tail}
+    return prefix_end_state((*prefix, *(t for t in old_suffix if t.task_id not in kept)), world)

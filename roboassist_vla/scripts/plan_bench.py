@@ -56,7 +56,7 @@ class PlanBenchConfig:
     #: Score the utterance reader on the hand-written utterance set.
     utterances: bool = True
     #: Episodes whose every RoboAssist decision cycle is timed (deterministic backend); 0 ⇒ skip.
-    cycle_seeds: int = 50
+    cycle_seeds: int = 0
     output_dir: Path = field(default_factory=lambda: outputs_root() / "plan_bench")
     latency: LLMLatencyModel = field(default_factory=LLMLatencyModel)
     planner_error: PlannerErrorModel = field(default_factory=PlannerErrorModel)

@@ -127,8 +127,9 @@ def test_splice_keeps_valid_tail_and_never_regenerates_more_than_full_replan(
 
 
 def test_a_swap_in_the_middle_keeps_every_later_task(excision: Procedure) -> None:
-    """The paper's procedure, whole queue planned: swapping the instrument and the gauze regenerates
-    their blocks only; every task of the excision stage's deliveries is kept as it was."""
+    """The paper's procedure, whole queue planned: swapping the instrument and the gauze regenerates the
+    gauze's block only, in front of the instrument's; the instrument's block and every task of the
+    excision stage's deliveries are kept as they were."""
     agent = RoboAssistAgent(excision)
     state = agent.step(agent.initial_state(start_world(excision)), Observations(0.0)).state
     before = state.tasks
@@ -138,8 +139,12 @@ def test_a_swap_in_the_middle_keeps_every_later_task(excision: Procedure) -> Non
     call = result.planning[-1]
     after = result.state.tasks
     later = [t for t in before if t.requirement_id in ("excision.aluminum_box", "excision.syringe")]
+    instrument = [t for t in before if t.requirement_id == "disinfection.surgical_instrument"]
     assert later and after[len(after) - len(later) :] == tuple(later)
-    assert call.kept == len(later)
+    assert call.kept == len(instrument) + len(later)
+    assert {t.requirement_id for t in after[-call.kept - call.regenerated : -call.kept]} == {
+        "disinfection.gauze"
+    }
     full = full_replan_agent(excision).step(state, update)
     assert call.regenerated < full.planning[-1].regenerated
     deliveries = [t.param("object") for t in after if t.role is TaskRole.DELIVER]
