@@ -55,8 +55,15 @@ from roboassist_vla.planner.observations import (
     TaskFeedback,
 )
 from roboassist_vla.planner.robot_task import RobotTask, TaskStatus
+from roboassist_vla.planner.utterance_generator import Intent, surgeon_utterance
 from roboassist_vla.planner.vocabulary import HANDOVER_SLOTS, HANDS, STANDBY, STERILE_TABLE
-from roboassist_vla.planner.workflow_knowledge import DeliveryMode, NeedSpec, Procedure, WorkflowKnowledge
+from roboassist_vla.planner.workflow_knowledge import (
+    DeliveryMode,
+    NeedSpec,
+    NodeSpec,
+    Procedure,
+    WorkflowKnowledge,
+)
 from roboassist_vla.planner.world_state import WorldState
 
 
@@ -88,6 +95,12 @@ class SymbolicEpisodeConfig:
     p_overrun: float = 0.2
     overrun_fraction: tuple[float, float] = (0.2, 0.8)
     confirm_after_s: float = 8.0
+    #: The surgeon speaks seeded paraphrases (``utterance_generator``): confirmations, retractions
+    #: of false confirmations, and chatter; ``False`` ⇒ only the workflow file's first phrases.
+    paraphrase: bool = True
+    #: Per stage, probability of one distractor utterance before completion: a question, a hedge
+    #: or a "still going" statement about the stage's node (none of them confirms it).
+    p_chatter: float = 0.5
     p_relocation: float = 0.2
     navigate_success: float = 0.995
     grasp_success: float = 0.95
@@ -97,7 +110,9 @@ class SymbolicEpisodeConfig:
     grasp_s: tuple[float, float] = (4.0, 7.0)
     place_s: tuple[float, float] = (3.0, 5.0)
     handover_s: tuple[float, float] = (3.0, 5.0)
-    #: Task budget = Σ stage max durations + this many seconds per need.
+    #: Task budget = the surgeon's own time (Σ over stages of max(drawn duration, nominal maximum)
+    #: + the wait until the completion is observable: the first evidence delay, or the explicit
+    #: confirmation) + this many seconds per need for the robot.
     budget_per_need_s: float = 15.0
     tick_s: float = 2.0
     #: Time for the executor to bring an interrupted skill to a safe stop and report the state.
@@ -116,10 +131,15 @@ class SymbolicEpisodeConfig:
     #: (possibly starting with the next delivery); ``later`` — the same, but never the next
     #: delivery (the one the robot is serving): the surgeon re-orders what comes after it.
     update_target: str = "any"
+    #: Stages an update may reorder, counted from the surgeon's current one: 0 ⇒ the current or any
+    #: later stage; 2 ⇒ the current or the next stage (the paper's request-order trials).
+    update_stages: int = 0
 
     def __post_init__(self) -> None:
         if self.needs < 0:
             raise ValueError(f"needs={self.needs} must be ≥ 0")
+        if self.update_stages < 0:
+            raise ValueError(f"update_stages={self.update_stages} must be ≥ 0")
         if self.needs_draw not in NEEDS_DRAWS:
             raise ValueError(f"needs_draw={self.needs_draw!r} must be one of {list(NEEDS_DRAWS)}")
         if self.update_target not in UPDATE_TARGETS:
@@ -153,6 +173,12 @@ class StagePlan:
     visual_delay: float | None
     false_positive_at: float | None
     contradiction_delay: float
+    #: What the surgeon says at completion, in a false confirmation, and to retract it.
+    confirm_text: str = ""
+    false_text: str = ""
+    retract_text: str = ""
+    #: Distractor utterances: (seconds after the stage start, text).
+    chatter: tuple[tuple[float, str], ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -215,6 +241,8 @@ def draw_episode(seed: int, config: SymbolicEpisodeConfig, workflow: WorkflowKno
         workflow.procedure(config.procedure_id) if config.procedure_id else rng.choice(workflow.procedures)
     )
     procedure = trial_procedure(procedure, config, rng)
+    # A separate stream for the words, so the timing draws are the same with or without paraphrases.
+    speech = random.Random(f"speech-{seed}")
     stages = []
     for spec in procedure.stages:
         lo, hi = spec.duration_s
@@ -224,10 +252,17 @@ def draw_episode(seed: int, config: SymbolicEpisodeConfig, workflow: WorkflowKno
         voice = rng.uniform(*config.voice_delay_s) if rng.random() < config.p_voice else None
         visual = rng.uniform(*config.visual_delay_s) if rng.random() < config.p_visual else None
         fp = d * rng.uniform(0.4, 0.85) if rng.random() < config.p_false_positive else None
-        stages.append(StagePlan(d, voice, visual, fp, rng.uniform(*config.contradiction_delay_s)))
+        stages.append(
+            _speech(
+                StagePlan(d, voice, visual, fp, rng.uniform(*config.contradiction_delay_s)),
+                spec.completion,
+                config,
+                speech,
+            )
+        )
     nominal = sum(s.expected_duration_s for s in procedure.stages)
     update_at = rng.uniform(*config.update_window) * nominal if config.order_update else None
-    budget = sum(s.duration_s[1] for s in procedure.stages) + config.budget_per_need_s * len(procedure.needs)
+    budget = surgeon_time(stages, procedure, config) + config.budget_per_need_s * len(procedure.needs)
     reloc = rng.uniform(0.1, 0.6) * budget if rng.random() < config.p_relocation else None
     return EpisodeSpec(
         seed,
@@ -238,6 +273,41 @@ def draw_episode(seed: int, config: SymbolicEpisodeConfig, workflow: WorkflowKno
         rng.randrange(2**31),
         reloc,
         rng.random(),
+    )
+
+
+def surgeon_time(stages: list[StagePlan], procedure: Procedure, config: SymbolicEpisodeConfig) -> float:
+    """Seconds the surgeon's own work takes in an episode, whatever the robot does.
+
+    Per stage: its drawn duration (overruns included) but at least its nominal maximum, plus the
+    time until its completion is observable (the earlier of the voice and visual evidence, or the
+    explicit confirmation when both are missed). The task budget is never shorter, so no episode
+    is lost before the robot acted.
+    """
+    total = 0.0
+    for plan, spec in zip(stages, procedure.stages, strict=True):
+        delays = [d for d in (plan.voice_delay, plan.visual_delay) if d is not None]
+        total += max(plan.duration, spec.duration_s[1]) + (min(delays) if delays else config.confirm_after_s)
+    return total
+
+
+def _speech(plan: StagePlan, node: NodeSpec, config: SymbolicEpisodeConfig, rng: random.Random) -> StagePlan:
+    """``plan`` with the stage's utterances drawn from ``rng``."""
+    if not config.paraphrase:
+        contra = node.voice_contradict[0] if node.voice_contradict else ""
+        return replace(plan, confirm_text=node.voice_confirm[0], false_text=node.voice_confirm[0],
+                       retract_text=contra)  # fmt: skip
+    chatter: tuple[tuple[float, str], ...] = ()
+    if rng.random() < config.p_chatter:
+        intent = rng.choice((Intent.QUESTION, Intent.HEDGE, Intent.PROGRESS))
+        chatter = ((plan.duration * rng.uniform(0.2, 0.9), surgeon_utterance(node, intent, rng)),)
+    retract = rng.choice((Intent.DENY, Intent.RETRACT, Intent.BARE_DENY))
+    return replace(
+        plan,
+        confirm_text=surgeon_utterance(node, Intent.CONFIRM, rng),
+        false_text=surgeon_utterance(node, Intent.CONFIRM, rng),
+        retract_text=surgeon_utterance(node, retract, rng),
+        chatter=chatter,
     )
 
 
@@ -298,10 +368,10 @@ class _Episode:
         self.at(end, "stage_complete", k)
         if plan.voice_delay is not None:
             self.at(
-                end + plan.voice_delay,
-                "evidence",
-                VoiceUtterance(node.voice_confirm[0], end + plan.voice_delay),
+                end + plan.voice_delay, "evidence", VoiceUtterance(plan.confirm_text, end + plan.voice_delay)
             )
+        for offset, text in plan.chatter:
+            self.at(time + offset, "evidence", VoiceUtterance(text, time + offset))
         if plan.visual_delay is not None:
             t = end + plan.visual_delay
             self.at(t, "evidence", VisualEvent(node.visual_event, True, t))
@@ -312,8 +382,8 @@ class _Episode:
                 self.at(t, "evidence", VisualEvent(node.visual_event, True, t))
                 self.at(t2, "evidence", VisualEvent(node.visual_event, False, t2))
             else:
-                self.at(t, "evidence", VoiceUtterance(node.voice_confirm[0], t))
-                self.at(t2, "evidence", VoiceUtterance(node.voice_contradict[0], t2))
+                self.at(t, "evidence", VoiceUtterance(plan.false_text, t))
+                self.at(t2, "evidence", VoiceUtterance(plan.retract_text, t2))
 
     # --- ground-truth surgeon ----------------------------------------------------------------
     def needs_of(self, k: int) -> list[NeedSpec]:
@@ -337,7 +407,10 @@ class _Episode:
         # stage's need ahead of an earlier one could deadlock the surgeon. With ``update_target ==
         # "later"`` the next delivery is kept in place and only what follows it is reordered.
         undelivered = [n for n in self.required if n.need_id not in self.delivered]
-        new = permute_order(self.required, undelivered, self.stage, len(self.spec.procedure.stages),
+        n_stages = len(self.spec.procedure.stages)
+        if self.config.update_stages:
+            n_stages = min(n_stages, self.stage + self.config.update_stages)
+        new = permute_order(self.required, undelivered, self.stage, n_stages,
                             self.config.update_target == "later", self.spec.update_rng_seed)  # fmt: skip
         if new is None:
             return
