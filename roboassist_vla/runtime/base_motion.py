@@ -27,6 +27,11 @@ WORK_STATION = NavigationConfig(
     settle_ticks=10, position_tolerance=0.012, heading_tolerance=math.radians(2.0), max_speed=0.3,
     stop_band=0.75,
 )  # fmt: skip
+# The walking base cannot stop inside 1.2 cm: each corrective step moves it 3-5 cm and it coasts on
+# after the command stops, so with that tolerance it steps back and forth about the station until the
+# time limit. It stops inside 1 cm and holds while within 2 cm.
+WALKING_WORK_STATION = replace(WORK_STATION, position_tolerance=0.02, heading_tolerance=math.radians(3.0),
+                               stop_band=0.5)  # fmt: skip
 
 
 def base_state(env: WorkflowEnv) -> BaseState:
@@ -47,11 +52,19 @@ def pose_of(env: WorkflowEnv) -> Pose2D:
 # a jolt to an object held in the hand (a kinematic base follows it at once, dropping the object).
 MAX_ACCEL = 0.6
 MAX_YAW_ACCEL = 1.5
+# Walking with an object in the hand: slower, gentler turns (the held object's inertia pulls on the
+# fingers' squeeze at every start, stop and turn of the base), and a wider arrival (every goal of a
+# carry is followed by a skill's own step to its work station; the corrective in-place steps of a
+# 5 cm arrival at the goal shook a bottle out of the hand after a 55 s carry).
+CARRYING = replace(NAVIGATION, max_speed=0.2, max_lateral_speed=0.1, max_yaw_rate=0.25,
+                   position_tolerance=0.1, heading_tolerance=math.radians(8.0))  # fmt: skip
+CARRY_ACCEL = 0.3
+CARRY_YAW_ACCEL = 0.6
 
 
 class BaseDrive:
     """Follow ``waypoints`` to ``goal`` within ``timeout_s`` (simulated seconds from the first step),
-    the command rate-limited by :data:`MAX_ACCEL` and :data:`MAX_YAW_ACCEL`."""
+    the command rate-limited by ``accel`` (m/s²) and ``yaw_accel`` (rad/s²)."""
 
     def __init__(
         self,
@@ -59,9 +72,12 @@ class BaseDrive:
         waypoints: list[tuple[float, float]],
         cfg: NavigationConfig = NAVIGATION,
         timeout_s: float = 40.0,
+        accel: float = MAX_ACCEL,
+        yaw_accel: float = MAX_YAW_ACCEL,
     ) -> None:
         self.follower = PathFollower(goal, waypoints, replace(cfg))
         self.timeout_s = timeout_s
+        self.accel, self.yaw_accel = accel, yaw_accel
         self.started: float | None = None
         self._last = VelocityCommand(0.0, 0.0, 0.0)
 
@@ -76,7 +92,7 @@ class BaseDrive:
         if self.started is None:
             self.started = env.time
         v = self.follower.command(base_state(env))
-        dv, dw = MAX_ACCEL * env.control_dt, MAX_YAW_ACCEL * env.control_dt
+        dv, dw = self.accel * env.control_dt, self.yaw_accel * env.control_dt
         last = self._last
         self._last = VelocityCommand(
             last.vx + float(np.clip(v.vx - last.vx, -dv, dv)),

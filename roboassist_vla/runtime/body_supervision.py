@@ -1,4 +1,5 @@
-"""L3 on every tick and L1 on every base command, on either base of the workflow env.
+"""L3 on every tick, L2 during every handover and L1 on every base command, on either base of the
+workflow env, through one arbiter (L3 > L2 > L1).
 
 - Walking base: :class:`~roboassist_vla.runtime.supervised_whole_body.SupervisedWholeBody` becomes the
   env's ``body_step``: each 50 Hz tick reads proprioception, steps the L3 supervisor and arbitrates
@@ -8,12 +9,16 @@
   (:meth:`BodySupervision.filter`): the base velocity is regulated, a latch holds the arms at the
   posture captured at the latching tick with the base still.
 
+L2 (:mod:`.handover_l2`, the configured interaction monitor) judges every tick on which
+``handover_active()`` holds; otherwise nothing is flagged as handover motion.
+
 A latch stays until :meth:`BodySupervision.reset` (the operator's explicit recovery); the reset
 takes effect on the first tick with no anomaly present.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import mujoco
@@ -21,6 +26,7 @@ import numpy as np
 
 from roboassist_vla.control import WholeBodyCommand
 from roboassist_vla.envs.workflow import WorkflowEnv
+from roboassist_vla.runtime.handover_l2 import HandoverL2
 from roboassist_vla.runtime.proprioception import G1_MONITORED_LINKS, ProprioceptionReader
 from roboassist_vla.runtime.supervised_whole_body import SupervisedWholeBody
 from roboassist_vla.safety.arbiter import ArbiterResult, InterventionLog, SafetyArbiter
@@ -42,11 +48,16 @@ class SafetySample:
 
 
 class BodySupervision:
-    """See the module docstring. ``l3=False`` keeps the detectors' flags but never latches."""
+    """See the module docstring. ``l3=False`` keeps the detectors' flags but never latches; ``l2``
+    (None: no interaction monitor) judges the handovers."""
 
-    def __init__(self, env: WorkflowEnv, cfg: SafetyConfig | None = None, l3: bool = True) -> None:
+    def __init__(
+        self, env: WorkflowEnv, cfg: SafetyConfig | None = None, l3: bool = True, l2: HandoverL2 | None = None
+    ) -> None:
         self.env = env
         self.cfg = cfg or SafetyConfig()
+        self.l2 = l2
+        self.handover_active: Callable[[], bool] = lambda: False
         self.l1 = NavigationRegulator.from_config(self.cfg.navigation)
         self.sample = SafetySample()
         self.latches: list[tuple[float, str]] = []  # (time s, reason) each time the latch engaged
@@ -54,6 +65,8 @@ class BodySupervision:
         self.walking: SupervisedWholeBody | None = None
         if env.base == "walking":
             self.walking = SupervisedWholeBody(env.controller, lambda: env.omega, self.cfg, l3)  # type: ignore[arg-type]
+            self.walking.l2 = l2
+            self.walking.l2_active = lambda: self.handover_active()
             env.body_step = self._tick
             self.supervisor, self.log = self.walking.supervisor, self.walking.log
         else:
@@ -65,6 +78,7 @@ class BodySupervision:
             self.l3 = l3
             arm = env.layout.arm_joints()
             self._arm_in_body = np.array([G1_BODY_JOINTS.index(j) for j in arm])
+            self._right_side = env.layout.sides.index("right")
 
     @property
     def latched(self) -> bool:
@@ -101,9 +115,11 @@ class BodySupervision:
             status = status.bypassed()
         v = action[-3:]
         arms = np.concatenate([action[13 * i : 13 * i + 7] for i in range(2)])
-        command = MotionCommand(base=BaseVelocity(*(float(x) for x in v)), arm_targets=arms)
+        decision = None if self.l2 is None else self.l2.decide(env.data, env.time, self.handover_active())
+        command = MotionCommand(base=BaseVelocity(*(float(x) for x in v)), arm_targets=arms,
+                                handover_nominal=decision is not None)  # fmt: skip
         clearance = float(env.omega.clearance(env.data.body("pelvis").xpos[:2]))
-        result = self.arbiter.arbitrate(env.time, command, status, None, clearance)
+        result = self.arbiter.arbitrate(env.time, command, status, decision, clearance)
         self._note(status, result, clearance)
         out = np.array(action, dtype=np.float64, copy=True)
         if result.command.hold:
@@ -115,6 +131,13 @@ class BodySupervision:
                 out[13 * i + 7 : 13 * i + 13] = [env.data.ctrl[env.model.actuator(a).id] for a in hand]
             out[-3:] = 0.0
             return out
+        if decision is not None and not decision.allows_nominal:
+            assert self.l2 is not None
+            k = self._right_side
+            r = 13 * k
+            out[r : r + 7] = self.l2.arm_targets(env.data, result.command.ee_velocity, env.control_dt)
+            hand = env.layout.hand_actuators()[6 * k : 6 * k + 6]  # the right hand's servos keep theirs
+            out[r + 7 : r + 13] = [env.data.ctrl[env.model.actuator(a).id] for a in hand]
         b = result.command.base
         out[-3:] = (b.vx, b.vy, b.yaw_rate)
         return out

@@ -8,15 +8,10 @@ from roboassist_vla.runtime.deployment import DeploymentResult
 
 # What this runtime does not do yet; printed in every report so that no reader mistakes it for done.
 MISSING = (
-    "transport of a grasped object: the scripted grasps do not survive the walk (the side wrap holds by the "
-    "palm's squeeze, which the base's first turn releases; the pinches drop under gravity), so no delivery "
-    "completes yet",
     "learned skills: only the scripted experts are registered (`--skills.source=scripted`); a learned "
     "source registers itself with `runtime.skill_sources.register_source`",
     "perception from frames: s_t (robot place, possession, object sites) and the surgeon's visual events "
     "are read from the simulation (privileged), not estimated from camera frames",
-    "L2 during handover on the walking base: the handover runs under L3 and L1 only (no interaction "
-    "monitor in the arbiter)",
     "two-hand place and handover (drape, box): the scripted experts need the per-skill env's two-hand "
     "held start; the skill fails with that reason",
     "left-hand manipulation: the scripted experts use the right hand",
@@ -33,8 +28,8 @@ def report_markdown(r: DeploymentResult) -> str:
         f"# RoboAssist deployment: {r.procedure.procedure_id}, seed {cfg.seed}",
         "",
         f"planner `{cfg.method}` (backend `{cfg.backend.type}`), skills `{cfg.skills.source}`, "
-        f"base `{cfg.base}`, perception `{cfg.perception}`, L2 monitor `{cfg.monitor}` (not in the loop, "
-        "see below)",
+        f"base `{cfg.base}`, perception `{cfg.perception}`, L2 monitor `{cfg.monitor}` "
+        + ("(in the loop during every handover)" if cfg.l2 else "(off: --l2=false)"),
         "",
         f"## Outcome: {'SUCCESS' if r.success else 'FAILURE'}",
         "",
@@ -96,7 +91,11 @@ def report_markdown(r: DeploymentResult) -> str:
         f"- L3 latched {len(r.latches)} time(s)"
         + "".join(f"; at {t:.1f} s ({why})" for t, why in r.latches)
         + f"; operator resets at {list(cfg.operator_reset_s) or 'none'}",
-        "- L3 runs every tick and L1 on every base command (the arbiter, L3 > L1)",
+        f"- L2 ({cfg.monitor if cfg.l2 else 'off'}): {r.l2_assessments} assessments during handovers, "
+        f"{r.l2_not_nominal_ticks} ticks not NOMINAL; mode changes: "
+        + (", ".join(f"{t:.1f} s {mode}" for t, mode, _ in r.l2_modes) or "none"),
+        "- L3 runs every tick, L2 during every handover, L1 on every base command (one arbiter, "
+        "L3 > L2 > L1)",
         "",
         "## Surgeon (what the speech recognizer delivered)",
         "",

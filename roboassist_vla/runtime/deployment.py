@@ -1,8 +1,9 @@
 """Algorithm 1 over the physical simulation: the deployment's decision loop.
 
 Each control period (30 Hz) the executor's skill (or its hold) produces the env action, which the
-safety layers supervise (:mod:`.body_supervision`: L3 every tick, L1 on every base command) before
-the whole-body controller runs it. Every ``1 / decision_hz`` s a decision cycle:
+safety layers supervise (:mod:`.body_supervision`: L3 every tick, L2 while a handover moves the arm
+(:mod:`.handover_l2`, the ``monitor`` backend), L1 on every base command, one arbiter L3 > L2 > L1)
+before the whole-body controller runs it. Every ``1 / decision_hz`` s a decision cycle:
 
 1. perception reads s_t from the simulation (:mod:`.privileged_perception`: privileged);
 2. the simulated surgeon's utterances, visual events and request updates since the last cycle
@@ -41,12 +42,15 @@ from roboassist_vla.runtime.agent_log import AgentLog
 from roboassist_vla.runtime.body_supervision import BodySupervision
 from roboassist_vla.runtime.deployment_config import DeploymentConfig
 from roboassist_vla.runtime.executor import SkillExecutor
+from roboassist_vla.runtime.handover_l2 import HandoverL2, make_monitor
 from roboassist_vla.runtime.privileged_perception import PrivilegedPerception
 from roboassist_vla.runtime.simulated_surgeon import SimulatedSurgeon, restrict, scaled
 from roboassist_vla.runtime.skill_sources import check_source
 from roboassist_vla.runtime.skills.context import SkillContext
+from roboassist_vla.runtime.skills.manipulate import ManipulationSkill
 from roboassist_vla.runtime.work_stations import instrument_row, row_positions
 from roboassist_vla.safety.arbiter import Layer
+from roboassist_vla.sim.robot import RIGHT_ARM_JOINTS
 from roboassist_vla.sim.scene.operating_room import OperatingRoomConfig
 
 STANDBY_BACK_M = 0.7  # standby: this far behind the start station (clear of every table)
@@ -103,6 +107,9 @@ class DeploymentResult:
     cycles: int
     frames: int = 0
     notes: list[str] = field(default_factory=list)
+    l2_modes: list[tuple[float, str, str]] = field(default_factory=list)  # (time s, mode, reason)
+    l2_assessments: int = 0
+    l2_not_nominal_ticks: int = 0
 
     @property
     def real_time_factor(self) -> float:
@@ -123,10 +130,21 @@ class Deployment:
             procedure=cfg.procedure, base=cfg.base, obs_type="state", arms="both", on_table=self.objects,
             spawn=instrument_row(sterile, self.objects),
         )  # fmt: skip
-        self.safety = BodySupervision(self.env, cfg.safety, cfg.l3)
+        l2 = None
+        if cfg.l2:
+            monitor, frames = make_monitor(cfg.monitor, cfg.safety, self.env.model, lambda: self.env.time)
+            l2 = HandoverL2(self.env.model, self.env.scene.surgeon, RIGHT_ARM_JOINTS, cfg.safety, monitor,
+                            frames, cfg.l2_rate_hz)  # fmt: skip
+        self.safety = BodySupervision(self.env, cfg.safety, cfg.l3, l2)
+        self.safety.handover_active = self._handover_moving
         self.method = make_method(cfg, self.procedure)
         self.on_step = on_step
         self.step_count = 0
+
+    def _handover_moving(self) -> bool:
+        """A handover skill's policy moves the arm toward the surgeon (L2 judges these ticks)."""
+        skill = getattr(self, "executor", None) and self.executor.skill
+        return isinstance(skill, ManipulationSkill) and skill.kind == "handover" and skill.phase == "act"
 
     def _standby(self) -> Pose2D:
         s = self.env.station
@@ -234,6 +252,7 @@ class Deployment:
                 failure += f" (stopped at max_sim_s={self.cfg.max_sim_s} s)"
         elif env.time > budget:
             failure = "over the task budget"
+        l2 = self.safety.l2
         counts = {layer.name: 0 for layer in Layer}
         for record in self.safety.log.records:
             counts[record.layer.name] += 1
@@ -244,4 +263,6 @@ class Deployment:
             fell=fell, aborted=getattr(state, "aborted", None), timeline=list(self.executor.timeline),
             updates=updates, planning=planning, interventions=counts, latches=list(self.safety.latches),
             utterances=list(surgeon.utterances), cycles=cycles,
+            l2_modes=list(l2.decisions) if l2 else [], l2_assessments=l2.sample.assessments if l2 else 0,
+            l2_not_nominal_ticks=l2.sample.not_nominal_ticks if l2 else 0,
         )  # fmt: skip

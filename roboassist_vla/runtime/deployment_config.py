@@ -15,7 +15,7 @@ from roboassist_vla.sim.exceptions import ConfigError
 
 METHODS = ("roboassist", "fullreplan", "reactive", "fsm")
 PERCEPTION = ("privileged",)
-MONITORS = ("geometric",)
+MONITORS = ("geometric", "learned", "cascade")
 
 
 @dataclass
@@ -70,7 +70,13 @@ class DeploymentConfig:
     method: str = "roboassist"
     base: WorkflowBase = "walking"
     perception: str = "privileged"
+    # L2's interaction monitor during every handover: geometric (ISO/TS 15066 speed and separation on
+    # the privileged state), learned (the CNN on rendered frames) or cascade (geometric + the VLM
+    # endpoint of safety.vlm as a veto).
     monitor: str = "geometric"
+    l2: bool = True
+    # How often the monitor judges during a handover (s⁻¹); the regulator steps every tick.
+    l2_rate_hz: float = 10.0
     # Decision cycles per second (the agent's Algorithm 1 loop; skills tick at the 30 Hz control rate).
     decision_hz: float = 5.0
     # Task budget: Σ stage max durations + this many seconds per need (the paper's success definition).
@@ -95,6 +101,8 @@ class DeploymentConfig:
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
                 raise ConfigError(name, getattr(self, name), f"one of {list(allowed)}")
+        if not self.l2_rate_hz > 0.0:
+            raise ConfigError("l2_rate_hz", self.l2_rate_hz, "> 0")
         if not self.decision_hz > 0.0:
             raise ConfigError("decision_hz", self.decision_hz, "> 0")
         if not self.surgeon.time_scale > 0.0:

@@ -6,8 +6,8 @@ Read from MuJoCo, not from camera frames (the report lists this channel as privi
   and facing it within :data:`FACING_RAD`; at the operating table: within :data:`AT_POSE_M` of the
   handover staging pose or station; ``standby``: within :data:`AT_POSE_M` of the standby pose;
 - ``holding(h, o)``: the object touches hand ``h`` (both hands for a two-hand class, reported as
-  held by the right) and nothing else, and is lifted :data:`HELD_LIFT_M` above the tables objects
-  rest on (sterile, handover);
+  held by the right) and nothing but the robot (a carried object may lean on the forearm), and is
+  lifted :data:`HELD_LIFT_M` above the tables objects rest on (sterile, handover);
 - ``object_at(o, s)``: at rest on the sterile table top, or on the handover table in the slot whose
   area's centre is nearest;
 - ``delivered(o)``: the env's delivery predicate counted a handover of ``o``.
@@ -52,6 +52,8 @@ class PrivilegedPerception:
         self.standby = standby
         m = env.model
         self._tops = {name: m.geom(t.top_geom).id for name, t in env.scene.tables.items()}
+        root = m.body_rootid[m.body("pelvis").id]
+        self._robot_geoms = np.flatnonzero(m.body_rootid[m.geom_bodyid] == root)
 
     def robot_location(self) -> str | None:
         env = self.env
@@ -84,8 +86,10 @@ class PrivilegedPerception:
         if partners.size == 0:
             return None
         hands = np.concatenate([env.hand_geoms("left"), env.hand_geoms("right")])
-        if not np.isin(partners, hands).all():
-            return None  # resting on something besides the hands
+        if not np.isin(partners, self._robot_geoms).all():
+            return None  # resting on something besides the robot
+        if not np.isin(partners, hands).any():
+            return None  # lying on the arm, not in a hand
         cls = object_class(obj)
         bottom = float(env.data.xpos[body][2]) - cls.rest_height
         if bottom - min(self._top_height(t) for t in (STERILE_TABLE, HANDOVER_TABLE)) < HELD_LIFT_M:

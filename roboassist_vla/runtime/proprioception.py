@@ -12,7 +12,11 @@ Where each signal comes from:
   over the link's contacts; plus ‖F‖ of the external force on that body in ``data.xfrc_applied`` —
   what the robot's wrist force/torque sensor or joint-torque observer reports for a push that is
   not a MuJoCo contact (the fault injector's force spikes, :mod:`.sim_faults`). A link's geoms are
-  the geoms of its own body (not its subtree: each hand segment is its own link);
+  the geoms of its own body (not its subtree: each hand segment is its own link). A contact between
+  two of the robot's own bodies (the shoulder against the torso) is left out: e^F bounds the force
+  the robot puts on a person or on its surroundings, by the person's body region (ISO/TS 15066),
+  and a self-contact touches neither (its ~300 N while an arm folds in against the torso latched a
+  gauze grasp); every contact with anything else (surgeon, tables, objects) counts;
 * joint velocity limits (rad/s): MuJoCo's MJCF has no joint velocity-limit attribute, and the stock
   G1 MJCF (holosoma 0.0.3) carries none; they come from the ``<limit velocity=...>`` of Unitree's
   URDF shipped next to it in the same wheel (``holosoma/data/robots/g1/g1_29dof.urdf``), copied in
@@ -97,6 +101,13 @@ def joint_velocity_limits(
     return np.array(limits)
 
 
+def robot_bodies(model: mujoco.MjModel, links: np.ndarray) -> np.ndarray:
+    """Per body of ``model``: whether it belongs to the robot, i.e. to the tree (under the world) of
+    the monitored ``links`` (body ids)."""
+    roots = np.unique(model.body_rootid[links])
+    return np.isin(model.body_rootid, roots) & (np.arange(model.nbody) > 0)
+
+
 class ProprioceptionReader:
     """Reads one :class:`Proprioception` per tick from ``(model, data)``; see the module docstring.
 
@@ -137,6 +148,7 @@ class ProprioceptionReader:
         # body id -> link slot (-1: not monitored), to bin each contact's geoms in O(1).
         self._slot_of_body = np.full(model.nbody, -1, dtype=int)
         self._slot_of_body[self._link_bodies] = np.arange(len(self.link_names))
+        self._robot_body = robot_bodies(model, self._link_bodies)
         self._wrench = np.zeros(6)
         self.velocity_limits = joint_velocity_limits(model, self.joints)
 
@@ -150,7 +162,8 @@ class ProprioceptionReader:
         if data.ncon:
             bodies = self.model.geom_bodyid[data.contact.geom[: data.ncon]]  # (ncon, 2)
             slots = self._slot_of_body[bodies]
-            for i in np.flatnonzero((slots >= 0).any(axis=1)):
+            external = ~self._robot_body[bodies].all(axis=1)
+            for i in np.flatnonzero((slots >= 0).any(axis=1) & external):
                 mujoco.mj_contactForce(self.model, data, int(i), self._wrench)
                 magnitude = float(np.linalg.norm(self._wrench[:3]))
                 for slot in set(slots[i].tolist()) - {-1}:

@@ -3,8 +3,12 @@
 :class:`SupervisedWholeBody` sits in front of a :class:`~roboassist_vla.control.WholeBodyController`
 (floating base, RL locomotion). Each 50 Hz tick it reads proprioception (:mod:`.proprioception`),
 steps the :class:`~roboassist_vla.safety.RuntimeSupervisor` and passes the command through the
-:class:`~roboassist_vla.safety.SafetyArbiter` (L3 > L1 here; L2 belongs to the handover skill, see
-:mod:`.supervised_control`), with the pelvis clearance d to Ω_op for L1. The arbiter's L1 replaces
+:class:`~roboassist_vla.safety.SafetyArbiter` (L3 > L2 > L1), with the pelvis clearance d to Ω_op
+for L1. With an :attr:`SupervisedWholeBody.l2` (:mod:`.handover_l2`), every tick on which
+``l2_active()`` holds (a handover moves the arm) is judged by the interaction monitor and the command
+is flagged as nominal handover motion: when the decision is not NOMINAL the arbiter replaces the arm
+motion by the decision's end-effector velocity, resolved into the right arm's joint targets (the
+other joints keep the command's, the hand servos theirs, the base stands). The arbiter's L1 replaces
 the controller's ``regulate`` hook for commands sent through this class: build the controller
 without :class:`~.navigation_safety.L1VelocityRegulator`, or α(d) is applied twice.
 
@@ -29,7 +33,8 @@ from roboassist_vla.control import (
     WholeBodyCommand,
     WholeBodyController,
 )
-from roboassist_vla.control.whole_body_controller import UPPER_BODY_JOINTS
+from roboassist_vla.control.whole_body_controller import RIGHT_ARM_JOINTS, UPPER_BODY_JOINTS
+from roboassist_vla.runtime.handover_l2 import HandoverL2
 from roboassist_vla.runtime.proprioception import G1_MONITORED_LINKS, ProprioceptionReader
 from roboassist_vla.runtime.sim_faults import SimFault
 from roboassist_vla.safety.arbiter import ArbiterResult, InterventionLog, SafetyArbiter
@@ -74,6 +79,9 @@ class SupervisedWholeBody:
         self._upper = [G1_BODY_JOINTS.index(j) for j in UPPER_BODY_JOINTS]
         self.faults: Sequence[SimFault] = ()
         self.ticks = 0
+        self.l2: HandoverL2 | None = None
+        self.l2_active: Callable[[], bool] = lambda: False
+        self._tick_s = controller.model.opt.timestep * controller.policy.decimation
 
     def step(self, data: mujoco.MjData, command: WholeBodyCommand, recovery: bool = False) -> WholeBodyTick:
         now = float(data.time)
@@ -82,13 +90,15 @@ class SupervisedWholeBody:
             status = status.bypassed()
         state = self.controller.base_state(data)
         v = command.base_velocity
+        decision = None if self.l2 is None else self.l2.decide(data, now, self.l2_active())
         motion = MotionCommand(
             base=BaseVelocity(v.vx, v.vy, v.yaw_rate),
             arm_targets=np.fromiter(command.joint_targets.values(), float) if command.joint_targets else None,
             hand_targets=np.fromiter(command.hand_targets.values(), float) if command.hand_targets else None,
+            handover_nominal=decision is not None,
         )
         result = self.arbiter.arbitrate(
-            now, motion, status, None, self._region().clearance((state.x, state.y))
+            now, motion, status, decision, self._region().clearance((state.x, state.y))
         )
         if result.command.hold:
             hold = self.supervisor.hold_posture
@@ -96,6 +106,12 @@ class SupervisedWholeBody:
             executed = WholeBodyCommand(
                 STAND_STILL, dict(zip(UPPER_BODY_JOINTS, hold[self._upper], strict=True))
             )
+        elif decision is not None and not decision.allows_nominal:
+            assert self.l2 is not None
+            targets = dict(command.joint_targets or {})
+            arm = self.l2.arm_targets(data, result.command.ee_velocity, self._tick_s)
+            targets.update(zip(RIGHT_ARM_JOINTS, arm.tolist(), strict=True))
+            executed = WholeBodyCommand(STAND_STILL, targets)
         else:
             b = result.command.base
             executed = WholeBodyCommand(VelocityCommand(b.vx, b.vy, b.yaw_rate), command.joint_targets,

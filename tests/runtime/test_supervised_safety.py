@@ -42,6 +42,33 @@ def test_proprioception_reads_real_contact_forces_and_urdf_velocity_limits(env):
     assert forces[elbow] == pytest.approx(50.0)
 
 
+def test_self_contact_is_not_a_contact_force_but_everything_else_is(env):
+    """The right shoulder rolled into the torso: MuJoCo reports torso-shoulder contacts with real force,
+    which e^F does not count (no person or surrounding is touched); the gauze on the palm and an
+    external push on the same shoulder link still count."""
+    env.reset(seed=0)
+    m, d = env.model, env.data
+    d.qpos[m.joint("right_shoulder_roll_joint").qposadr[0]] = 0.4
+    mujoco.mj_forward(m, d)
+    shoulder = m.body("right_shoulder_yaw_link").id
+    wrench = np.zeros(6)
+    self_forces = []
+    for i in range(d.ncon):
+        bodies = m.geom_bodyid[d.contact.geom[i]]
+        if shoulder in bodies and m.body("torso_link").id in bodies:
+            mujoco.mj_contactForce(m, d, i, wrench)
+            self_forces.append(np.linalg.norm(wrench[:3]))
+    assert self_forces and max(self_forces) > 1.0, "the pose presses the shoulder into the torso"
+    reader = ProprioceptionReader(m)
+    forces = reader.link_forces(d)
+    assert forces[reader.link_index("right_shoulder_yaw_link")] == 0.0
+    right_hand = [i for i, n in enumerate(reader.link_names) if n.startswith("right_hand")]
+    assert forces[right_hand].sum() > 0.5, "the gauze resting on the palm still counts"
+    d.xfrc_applied[shoulder, :3] = (0.0, 0.0, 200.0)
+    assert reader.link_forces(d)[reader.link_index("right_shoulder_yaw_link")] == pytest.approx(200.0)
+    d.xfrc_applied[:] = 0.0
+
+
 # ---------------------------------------------------------------------------------------- e^F
 def test_force_spike_latches_within_one_tick_and_holds_until_recovery(env):
     sup = SupervisedEnv(env)

@@ -22,10 +22,12 @@ class SkillLimits:
     """Time limits of a skill, simulated seconds (``act_call_s``: wall seconds per policy call)."""
 
     navigate_s: float = 40.0
+    carry_navigate_s: float = 70.0  # at the carrying speed limits
     station_s: float = 12.0
     settle_s: float = 0.5
     act_s: float = 20.0
     verify_s: float = 0.6
+    stow_s: float = 4.0
     act_call_s: float = 1.0
 
     def __post_init__(self) -> None:
@@ -46,6 +48,8 @@ class SkillContext:
         seed: seeds each policy's episode draws (with a per-invocation counter).
         on_handover: called with the object class when a handover's arm motion starts (the simulated
             surgeon turns to receive it).
+        carrying: the object a grasp skill left in the carry posture (navigation then walks with the
+            carrying limits), until the next manipulation skill starts.
     """
 
     env: WorkflowEnv
@@ -56,6 +60,7 @@ class SkillContext:
     limits: SkillLimits = field(default_factory=SkillLimits)
     on_handover: Callable[[str], None] | None = None
     invocations: int = 0
+    carrying: str | None = None
 
     def tables(self) -> dict[str, TableConfig]:
         assert self.env.sample is not None, "reset the env first"

@@ -15,7 +15,10 @@ Phases, each a few control periods:
 4. ``verify``: a short wait (a released object comes to rest), then the effect is checked on the
    simulation: a grasp holds the object (hand contacts and nothing else, lifted
    :data:`~roboassist_vla.envs.predicates.LIFT_HEIGHT` above where it lay); a place or a handover
-   delivered it by the env's own predicate (``env.deliveries``, the one that scores the run).
+   delivered it by the env's own predicate (``env.deliveries``, the one that scores the run);
+5. ``stow`` (a one-hand grasp that holds): the carry posture of :mod:`.carry` (object in close to
+   the torso, firmer squeeze), base still, then the hold is checked again; the skill succeeds holding
+   the object in that posture, which the executor keeps while the base walks.
 """
 
 from __future__ import annotations
@@ -29,10 +32,11 @@ import numpy as np
 from roboassist_vla.control import Pose2D
 from roboassist_vla.envs.predicates import LIFT_HEIGHT, GraspCheck, grasp_check
 from roboassist_vla.planner.robot_task import ParamValue
-from roboassist_vla.runtime.base_motion import WORK_STATION, BaseDrive, with_base
+from roboassist_vla.runtime.base_motion import WALKING_WORK_STATION, WORK_STATION, BaseDrive, with_base
 from roboassist_vla.runtime.expert_view import ExpertView
 from roboassist_vla.runtime.skill import Skill, SkillTick
 from roboassist_vla.runtime.skill_sources import ExpertPolicy, make_policy
+from roboassist_vla.runtime.skills.carry import CarryStow
 from roboassist_vla.runtime.skills.context import SkillContext, ready_action
 from roboassist_vla.runtime.work_stations import (
     grasp_station,
@@ -65,6 +69,8 @@ class ManipulationSkill(Skill):
         self._last = np.zeros(0)
         self._held = 0
         self._from = np.zeros(0)
+        self._raw = np.zeros(0)
+        self.stow: CarryStow | None = None
 
     # ------------------------------------------------------------------------------- start
     def start(self, params: Mapping[str, ParamValue], obs: dict[str, Any], info: dict[str, Any]) -> None:
@@ -83,8 +89,10 @@ class ManipulationSkill(Skill):
         else:
             station = handover_station(env.surgeon)
         self.station = station
-        self.drive = BaseDrive(Pose2D(station.x, station.y, station.yaw), [], WORK_STATION,
-                               self.ctx.limits.station_s)  # fmt: skip
+        # Whatever the hand held is let go of (place, handover) or not yet held (a new grasp) from here.
+        self.ctx.carrying = None
+        cfg = WALKING_WORK_STATION if env.base == "walking" else WORK_STATION
+        self.drive = BaseDrive(Pose2D(station.x, station.y, station.yaw), [], cfg, self.ctx.limits.station_s)
         self.phase, self.steps = "station", 0
 
     # -------------------------------------------------------------------------------- tick
@@ -102,6 +110,8 @@ class ManipulationSkill(Skill):
             return SkillTick.running(self._still(hold))
         if self.phase == "act":
             return self._act(obs, info)
+        if self.phase == "stow":
+            return self._stow(obs, info)
         if self.steps >= self.ctx.steps(limits.verify_s):
             return self._verify()
         assert self.view is not None
@@ -162,6 +172,7 @@ class ManipulationSkill(Skill):
             return SkillTick.failed("policy returned a non-finite action")
         if elapsed > ctx.limits.act_call_s:
             return SkillTick.failed(f"policy call took {elapsed:.2f} s (limit {ctx.limits.act_call_s} s)")
+        self._raw = action
         self._last = self.view.full_action(action, self._hold())
         if self.policy.done or self._held_long_enough():
             self._enter("verify")
@@ -174,6 +185,14 @@ class ManipulationSkill(Skill):
                     f"; lift {c.lift:.3f} m, hand contact {c.touches_hand}, other contacts {c.other_contacts}"
                 )
             return SkillTick.failed(detail + ")")
+        return SkillTick.running(self._last)
+
+    def _stow(self, obs: dict[str, Any], info: dict[str, Any]) -> SkillTick:
+        """The carry posture (:mod:`.carry`), then back to ``verify`` (the hold checked again)."""
+        assert self.stow is not None and self.view is not None
+        self._last = self.view.full_action(self.stow.act(obs, info), self._hold())
+        if self.stow.arrived or self.steps >= self.ctx.steps(self.ctx.limits.stow_s):
+            self._enter("verify")
         return SkillTick.running(self._last)
 
     def _grasp_check(self) -> GraspCheck:
@@ -195,8 +214,15 @@ class ManipulationSkill(Skill):
         env = self.ctx.env
         if self.kind == "grasp":
             check = self._grasp_check()
+            if check.success and not self.two_hand and self.stow is None:
+                assert self.view is not None
+                self.stow = CarryStow(self.view, self._raw)
+                self._enter("stow")
+                return SkillTick.running(self._still(self._last))
             if check.success:
-                return SkillTick.succeeded(f"holding the {self.obj} {check.lift:.3f} m up")
+                self.ctx.carrying = self.obj
+                posture = " in the carry posture" if self.stow is not None else ""
+                return SkillTick.succeeded(f"holding the {self.obj} {check.lift:.3f} m up{posture}")
             return SkillTick.failed(
                 f"not held: lift {check.lift:.3f} m (needs {LIFT_HEIGHT}), hand contact "
                 f"{check.touches_hand}, other contacts {check.other_contacts}"

@@ -7,7 +7,9 @@ the surgeon), since the robot's one job there is a handover.
 The route goes around the table tops and Ω_op (:mod:`roboassist_vla.runtime.table_navigation`); the
 follower's nominal command goes into the action's base velocity, so every base command passes L1
 (the arbiter's α(d) on the walking base). The arms and hands keep the executor's hold targets, so a
-held object is carried.
+held object is carried (in the grasp's carry posture, :mod:`.carry`), and while one is carried the
+base walks with the carrying speed and acceleration limits
+(:data:`~roboassist_vla.runtime.base_motion.CARRYING`).
 """
 
 from __future__ import annotations
@@ -20,7 +22,15 @@ import numpy as np
 from roboassist_vla.control import Pose2D
 from roboassist_vla.planner.robot_task import ParamValue
 from roboassist_vla.planner.vocabulary import OPERATING_TABLE, STANDBY
-from roboassist_vla.runtime.base_motion import NAVIGATION, BaseDrive, pose_of, with_base
+from roboassist_vla.runtime.base_motion import (
+    CARRY_ACCEL,
+    CARRY_YAW_ACCEL,
+    CARRYING,
+    NAVIGATION,
+    BaseDrive,
+    pose_of,
+    with_base,
+)
 from roboassist_vla.runtime.skill import Skill, SkillTick
 from roboassist_vla.runtime.skills.context import SkillContext
 from roboassist_vla.runtime.table_navigation import route_to, table_route
@@ -52,7 +62,11 @@ class NavigateSkill(Skill):
             )
         else:
             goal, waypoints = table_route(here, self.ctx.tables(), self.target, env.omega)
-        self.drive = BaseDrive(goal, waypoints, NAVIGATION, self.ctx.limits.navigate_s)
+        if self.ctx.carrying is None:
+            self.drive = BaseDrive(goal, waypoints, NAVIGATION, self.ctx.limits.navigate_s)
+        else:
+            self.drive = BaseDrive(goal, waypoints, CARRYING, self.ctx.limits.carry_navigate_s, CARRY_ACCEL,
+                                   CARRY_YAW_ACCEL)  # fmt: skip
 
     def tick(self, obs: dict[str, Any], info: dict[str, Any]) -> SkillTick:
         drive, env = self.drive, self.ctx.env
