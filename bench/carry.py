@@ -44,6 +44,9 @@ class CarryBenchConfig:
     to: str = "operating_table"
     base: WorkflowBase = "walking"
     skills_source: str = "scripted"
+    # The instrument row: the carried class alone (empty) or these classes (each must be a need of the
+    # procedure: e.g. [surgical_instrument, gauze], the demo's row).
+    row: tuple[str, ...] = ()
 
 
 @dataclass
@@ -88,7 +91,8 @@ def _run_skill(dep: Deployment, skill: Skill, params: dict, state: dict, on_step
 
 
 def carry_episode(cfg: CarryBenchConfig, obj: str, seed: int) -> CarryResult:
-    dcfg = DeploymentConfig(procedure=procedure_with(obj), objects=(obj,), seed=seed, base=cfg.base)
+    row = cfg.row or (obj,)
+    dcfg = DeploymentConfig(procedure=procedure_with(obj), objects=row, seed=seed, base=cfg.base)
     dcfg.rerun.enabled = False
     dcfg.skills.source = cfg.skills_source
     dep = Deployment(dcfg)

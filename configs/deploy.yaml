@@ -7,7 +7,9 @@ seed: 0
 method: roboassist          # roboassist | fullreplan | reactive | fsm
 base: walking               # walking | kinematic (tests only)
 perception: privileged
-monitor: geometric
+monitor: geometric          # L2 during every handover: geometric | learned | cascade (geometric + safety.vlm)
+l2: true
+l2_rate_hz: 10.0
 decision_hz: 5.0
 budget_per_need_s: 75.0
 operator_reset_s: []

@@ -22,7 +22,10 @@ from roboassist_vla.envs.workflow import WorkflowEnv
 # each axis inside half the tolerance and holds inside ``stop_band`` of it: a band >= 1/sqrt(2) holds
 # wherever both axes have stopped (with 0.5, a kinematic base stopping at 1.3 cm on both axes waits
 # forever at 1.8 cm).
-NAVIGATION = NavigationConfig(settle_ticks=30, stop_band=0.75)
+# Every navigation goal is followed by a skill's own step to its work station, so the arrival is loose:
+# inside 5 cm the walking base kept stepping about the goal until the time limit.
+NAVIGATION = NavigationConfig(settle_ticks=30, stop_band=0.75, position_tolerance=0.1,
+                              heading_tolerance=math.radians(8.0))  # fmt: skip
 WORK_STATION = NavigationConfig(
     settle_ticks=10, position_tolerance=0.012, heading_tolerance=math.radians(2.0), max_speed=0.3,
     stop_band=0.75,
@@ -32,6 +35,16 @@ WORK_STATION = NavigationConfig(
 # time limit. It stops inside 1 cm and holds while within 2 cm.
 WALKING_WORK_STATION = replace(WORK_STATION, position_tolerance=0.02, heading_tolerance=math.radians(3.0),
                                stop_band=0.5)  # fmt: skip
+# The handover's station: its expert aims at the surgeon's live palm from wherever the base stands, and
+# the step in from the staging pose is slowed most by L1 (α ≈ 0.45 at the station): the policy does
+# not walk on the ~0.04 m/s that a floor of 0.05-0.08 m/s leaves after L1's scaling (the base stood
+# 8-10 cm short, shifting its weight, for 25 s); a floor of 0.15 m/s leaves ~0.07 m/s.
+HANDOVER_STATION = replace(WALKING_WORK_STATION, position_tolerance=0.05, heading_tolerance=math.radians(5.0),
+                           min_speed=0.15)  # fmt: skip
+# Stepping back out from the handover station to the staging pose, 0.6 m behind it: holonomic the whole
+# way (backwards, no turn toward the goal), arrival as loose as navigation's.
+LEAVE_STATION = replace(HANDOVER_STATION, approach_radius=1.0, position_tolerance=0.08,
+                        heading_tolerance=math.radians(10.0))  # fmt: skip
 
 
 def base_state(env: WorkflowEnv) -> BaseState:
@@ -53,11 +66,9 @@ def pose_of(env: WorkflowEnv) -> Pose2D:
 MAX_ACCEL = 0.6
 MAX_YAW_ACCEL = 1.5
 # Walking with an object in the hand: slower, gentler turns (the held object's inertia pulls on the
-# fingers' squeeze at every start, stop and turn of the base), and a wider arrival (every goal of a
-# carry is followed by a skill's own step to its work station; the corrective in-place steps of a
-# 5 cm arrival at the goal shook a bottle out of the hand after a 55 s carry).
-CARRYING = replace(NAVIGATION, max_speed=0.2, max_lateral_speed=0.1, max_yaw_rate=0.25,
-                   position_tolerance=0.1, heading_tolerance=math.radians(8.0))  # fmt: skip
+# fingers' squeeze at every start, stop and turn of the base; the corrective in-place steps of a 5 cm
+# arrival shook a bottle out of the hand after a 55 s carry).
+CARRYING = replace(NAVIGATION, max_speed=0.3, max_lateral_speed=0.15, max_yaw_rate=0.3)
 CARRY_ACCEL = 0.3
 CARRY_YAW_ACCEL = 0.6
 

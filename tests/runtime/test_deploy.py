@@ -48,15 +48,10 @@ def test_the_agent_dispatches_a_grasp_and_its_effect_is_verified_on_the_simulati
     # A grasp completes only when the simulation shows the cup held (hand contacts only, lifted).
     done = [r for r in grasps if r.status == "completed"]
     assert done and done[0].detail.startswith("holding the blue_capped_cup"), grasps
+    assert done[0].detail.endswith("in the carry posture"), done[0].detail
     assert [r.skill for r in result.timeline].index("navigate") > result.timeline.index(done[0])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the scripted side wrap holds the cup by the palm's squeeze; the first turn of the base "
-    "walks the palm off it and the cup drops before the place (measured on the kinematic base: cup and "
-    "bottle, every try); the per-skill place and handover tasks start from an in-hand state instead",
-)
 def test_the_agent_dispatches_skills_and_the_env_counts_the_delivery(placed):
     _, deployment, result, _ = placed
     skills = [(r.skill, r.status) for r in result.timeline]

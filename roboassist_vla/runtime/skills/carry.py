@@ -9,10 +9,13 @@ carry posture, before the skill reports success:
   :data:`CARRY_AHEAD` in the pelvis frame: in close to the torso, inside the envelope in which the
   locomotion policy walks without stepping to rebalance (palms <= 0.30 m ahead, 0-0.2 m above the
   pelvis), at :data:`STOW_SPEED`, with the base still;
-- ``firm``: the fingers that closed on the object are driven :data:`FIRM_FRACTION` of their range
-  further closed (the thumb's swing, which sets the grasp type, is kept): the position servos then
-  press with more of their torque (at most their ``forcerange``, the real hand's limit) instead of
-  resting at the shape that just touched the object.
+- ``firm`` (the side wrap of an upright bottle or cup, held by the fingers' friction alone): the
+  fingers that closed on it are driven :data:`FIRM_FRACTION` of their range further closed (the
+  thumb's swing, which sets the grasp type, is kept): the position servos then press with more of
+  their torque (at most their ``forcerange``, the real hand's limit). The pinches from above (claw,
+  lateral, the gauze's edge pinch) keep their shape: closing them further moves the fingertips off
+  the object (measured: a firmed edge pinch threw the gauze at the base's first step, 0.6 s into the
+  walk; unfirmed it stayed in the hand).
 
 The executor then holds these joint targets while the base walks (the hand keeps its pose in the
 pelvis frame), and navigation limits the base's speed and acceleration while something is held
@@ -27,6 +30,7 @@ import mink
 import numpy as np
 
 from roboassist_vla.control import ArmIK, ArmIKConfig, PalmTarget
+from roboassist_vla.data.experts.grasp import GRASP_STYLES
 from roboassist_vla.runtime.expert_view import ExpertView
 
 # The carried palm site, pelvis frame, m: at most 0.24 m ahead (the policy's envelope is 0.30 m);
@@ -57,7 +61,9 @@ class CarryStow:
         self._qadr = np.array([view.model.joint(j).qposadr[0] for j in self._joints])
         self._arm = np.asarray(last_action[:7], dtype=float).copy()
         ranges = np.array([view.model.actuator(a).ctrlrange for a in view.layout.hand_actuators()])
-        self.hand = firm_hand(ranges, np.asarray(last_action[7:13], dtype=float))
+        hand = np.asarray(last_action[7:13], dtype=float)
+        style = GRASP_STYLES.get(view.target)
+        self.hand = firm_hand(ranges, hand) if style is not None and style.palm == "side" else hand
         palm = self.ik.palm_pose(self._commanded_qpos(), self.side)
         x, y, z = palm.translation()
         self.waypoints = [np.array([min(x, CARRY_AHEAD), np.clip(y, *CARRY_Y_RANGE), z])]

@@ -16,7 +16,11 @@ Phases, each a few control periods:
    simulation: a grasp holds the object (hand contacts and nothing else, lifted
    :data:`~roboassist_vla.envs.predicates.LIFT_HEIGHT` above where it lay); a place or a handover
    delivered it by the env's own predicate (``env.deliveries``, the one that scores the run);
-5. ``stow`` (a one-hand grasp that holds): the carry posture of :mod:`.carry` (object in close to
+5. ``leave`` (a handover that delivered): the base steps back out to the handover staging pose
+   (facing the surgeon), out of the zone where L1 slows it most (turning to leave from the station,
+   the gait walked the base into Ω_op, where L1 stops it), the empty arms back to the ready pose
+   (held out toward the surgeon they kept the base stepping to rebalance);
+6. ``stow`` (a one-hand grasp that holds): the carry posture of :mod:`.carry` (object in close to
    the torso, firmer squeeze), base still, then the hold is checked again; the skill succeeds holding
    the object in that posture, which the executor keeps while the base walks.
 """
@@ -32,7 +36,14 @@ import numpy as np
 from roboassist_vla.control import Pose2D
 from roboassist_vla.envs.predicates import LIFT_HEIGHT, GraspCheck, grasp_check
 from roboassist_vla.planner.robot_task import ParamValue
-from roboassist_vla.runtime.base_motion import WALKING_WORK_STATION, WORK_STATION, BaseDrive, with_base
+from roboassist_vla.runtime.base_motion import (
+    HANDOVER_STATION,
+    LEAVE_STATION,
+    WALKING_WORK_STATION,
+    WORK_STATION,
+    BaseDrive,
+    with_base,
+)
 from roboassist_vla.runtime.expert_view import ExpertView
 from roboassist_vla.runtime.skill import Skill, SkillTick
 from roboassist_vla.runtime.skill_sources import ExpertPolicy, make_policy
@@ -40,6 +51,7 @@ from roboassist_vla.runtime.skills.carry import CarryStow
 from roboassist_vla.runtime.skills.context import SkillContext, ready_action
 from roboassist_vla.runtime.work_stations import (
     grasp_station,
+    handover_staging,
     handover_station,
     place_station,
 )
@@ -92,7 +104,10 @@ class ManipulationSkill(Skill):
         # Whatever the hand held is let go of (place, handover) or not yet held (a new grasp) from here.
         self.ctx.carrying = None
         cfg = WALKING_WORK_STATION if env.base == "walking" else WORK_STATION
-        self.drive = BaseDrive(Pose2D(station.x, station.y, station.yaw), [], cfg, self.ctx.limits.station_s)
+        limit = self.ctx.limits.station_s
+        if self.kind == "handover":
+            cfg, limit = HANDOVER_STATION, self.ctx.limits.handover_station_s
+        self.drive = BaseDrive(Pose2D(station.x, station.y, station.yaw), [], cfg, limit)
         self.phase, self.steps = "station", 0
 
     # -------------------------------------------------------------------------------- tick
@@ -112,13 +127,15 @@ class ManipulationSkill(Skill):
             return self._act(obs, info)
         if self.phase == "stow":
             return self._stow(obs, info)
+        if self.phase == "leave":
+            return self._leave()
         if self.steps >= self.ctx.steps(limits.verify_s):
             return self._verify()
         assert self.view is not None
         return SkillTick.running(self._still(self._last))
 
     def _toward_ready(self, step: int) -> np.ndarray:
-        """The hold action blended toward the ready action, all the way at the end of ``settle``."""
+        """The hold action blended toward the ready action, all the way after ``settle_s``."""
         u = min(1.0, step / self.ctx.steps(self.ctx.limits.settle_s))
         if step <= 1:
             self._from = np.array(self._hold(), dtype=np.float64, copy=True)
@@ -187,6 +204,15 @@ class ManipulationSkill(Skill):
             return SkillTick.failed(detail + ")")
         return SkillTick.running(self._last)
 
+    def _leave(self) -> SkillTick:
+        """Back to the staging pose after a handover; a base that cannot get there within the limit
+        leaves the delivery made (the effect holds) and navigation plans from where it stands."""
+        env, drive = self.ctx.env, self.drive
+        assert drive is not None
+        if drive.arrived or drive.timed_out(env.time):
+            return SkillTick.succeeded(f"{self.obj} delivered (handover)")
+        return SkillTick.running(with_base(self._toward_ready(self.steps), drive.command(env)))
+
     def _stow(self, obs: dict[str, Any], info: dict[str, Any]) -> SkillTick:
         """The carry posture (:mod:`.carry`), then back to ``verify`` (the hold checked again)."""
         assert self.stow is not None and self.view is not None
@@ -228,6 +254,12 @@ class ManipulationSkill(Skill):
                 f"{check.touches_hand}, other contacts {check.other_contacts}"
             )
         mode = next((d.mode for d in env.deliveries if d.object == self.obj), None)
+        if mode == self.kind == "handover" and self.phase != "leave":
+            staging = handover_staging(env.surgeon)
+            self.drive = BaseDrive(Pose2D(staging.x, staging.y, staging.yaw), [], LEAVE_STATION,
+                                   self.ctx.limits.handover_station_s)  # fmt: skip
+            self._enter("leave")
+            return SkillTick.running(self._still(self._last))
         if mode == self.kind:
             return SkillTick.succeeded(f"{self.obj} delivered ({mode})")
         return SkillTick.failed(f"{self.obj} not delivered by the env's predicate (found: {mode})")
