@@ -22,11 +22,29 @@ from roboassist_vla.envs.workflow import WorkflowEnv
 # each axis inside half the tolerance and holds inside ``stop_band`` of it: a band >= 1/sqrt(2) holds
 # wherever both axes have stopped (with 0.5, a kinematic base stopping at 1.3 cm on both axes waits
 # forever at 1.8 cm).
-NAVIGATION = NavigationConfig(settle_ticks=30, stop_band=0.75)
+# Every navigation goal is followed by a skill's own step to its work station, so the arrival is loose:
+# inside 5 cm the walking base kept stepping about the goal until the time limit.
+NAVIGATION = NavigationConfig(settle_ticks=30, stop_band=0.75, position_tolerance=0.1,
+                              heading_tolerance=math.radians(8.0))  # fmt: skip
 WORK_STATION = NavigationConfig(
     settle_ticks=10, position_tolerance=0.012, heading_tolerance=math.radians(2.0), max_speed=0.3,
     stop_band=0.75,
 )  # fmt: skip
+# The walking base cannot stop inside 1.2 cm: each corrective step moves it 3-5 cm and it coasts on
+# after the command stops, so with that tolerance it steps back and forth about the station until the
+# time limit. It stops inside 1 cm and holds while within 2 cm.
+WALKING_WORK_STATION = replace(WORK_STATION, position_tolerance=0.02, heading_tolerance=math.radians(3.0),
+                               stop_band=0.5)  # fmt: skip
+# The handover's station: its expert aims at the surgeon's live palm from wherever the base stands, and
+# the step in from the staging pose is slowed most by L1 (α ≈ 0.45 at the station): the policy does
+# not walk on the ~0.04 m/s that a floor of 0.05-0.08 m/s leaves after L1's scaling (the base stood
+# 8-10 cm short, shifting its weight, for 25 s); a floor of 0.15 m/s leaves ~0.07 m/s.
+HANDOVER_STATION = replace(WALKING_WORK_STATION, position_tolerance=0.05, heading_tolerance=math.radians(5.0),
+                           min_speed=0.15)  # fmt: skip
+# Stepping back out from the handover station to the staging pose, 0.6 m behind it: holonomic the whole
+# way (backwards, no turn toward the goal), arrival as loose as navigation's.
+LEAVE_STATION = replace(HANDOVER_STATION, approach_radius=1.0, position_tolerance=0.08,
+                        heading_tolerance=math.radians(10.0))  # fmt: skip
 
 
 def base_state(env: WorkflowEnv) -> BaseState:
@@ -47,11 +65,17 @@ def pose_of(env: WorkflowEnv) -> Pose2D:
 # a jolt to an object held in the hand (a kinematic base follows it at once, dropping the object).
 MAX_ACCEL = 0.6
 MAX_YAW_ACCEL = 1.5
+# Walking with an object in the hand: slower, gentler turns (the held object's inertia pulls on the
+# fingers' squeeze at every start, stop and turn of the base; the corrective in-place steps of a 5 cm
+# arrival shook a bottle out of the hand after a 55 s carry).
+CARRYING = replace(NAVIGATION, max_speed=0.3, max_lateral_speed=0.15, max_yaw_rate=0.3)
+CARRY_ACCEL = 0.3
+CARRY_YAW_ACCEL = 0.6
 
 
 class BaseDrive:
     """Follow ``waypoints`` to ``goal`` within ``timeout_s`` (simulated seconds from the first step),
-    the command rate-limited by :data:`MAX_ACCEL` and :data:`MAX_YAW_ACCEL`."""
+    the command rate-limited by ``accel`` (m/s²) and ``yaw_accel`` (rad/s²)."""
 
     def __init__(
         self,
@@ -59,9 +83,12 @@ class BaseDrive:
         waypoints: list[tuple[float, float]],
         cfg: NavigationConfig = NAVIGATION,
         timeout_s: float = 40.0,
+        accel: float = MAX_ACCEL,
+        yaw_accel: float = MAX_YAW_ACCEL,
     ) -> None:
         self.follower = PathFollower(goal, waypoints, replace(cfg))
         self.timeout_s = timeout_s
+        self.accel, self.yaw_accel = accel, yaw_accel
         self.started: float | None = None
         self._last = VelocityCommand(0.0, 0.0, 0.0)
 
@@ -76,7 +103,7 @@ class BaseDrive:
         if self.started is None:
             self.started = env.time
         v = self.follower.command(base_state(env))
-        dv, dw = MAX_ACCEL * env.control_dt, MAX_YAW_ACCEL * env.control_dt
+        dv, dw = self.accel * env.control_dt, self.yaw_accel * env.control_dt
         last = self._last
         self._last = VelocityCommand(
             last.vx + float(np.clip(v.vx - last.vx, -dv, dv)),

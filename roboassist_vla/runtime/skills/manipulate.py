@@ -15,7 +15,14 @@ Phases, each a few control periods:
 4. ``verify``: a short wait (a released object comes to rest), then the effect is checked on the
    simulation: a grasp holds the object (hand contacts and nothing else, lifted
    :data:`~roboassist_vla.envs.predicates.LIFT_HEIGHT` above where it lay); a place or a handover
-   delivered it by the env's own predicate (``env.deliveries``, the one that scores the run).
+   delivered it by the env's own predicate (``env.deliveries``, the one that scores the run);
+5. ``leave`` (a handover that delivered): the base steps back out to the handover staging pose
+   (facing the surgeon), out of the zone where L1 slows it most (turning to leave from the station,
+   the gait walked the base into Ω_op, where L1 stops it), the empty arms back to the ready pose
+   (held out toward the surgeon they kept the base stepping to rebalance);
+6. ``stow`` (a one-hand grasp that holds): the carry posture of :mod:`.carry` (object in close to
+   the torso, firmer squeeze), base still, then the hold is checked again; the skill succeeds holding
+   the object in that posture, which the executor keeps while the base walks.
 """
 
 from __future__ import annotations
@@ -29,13 +36,22 @@ import numpy as np
 from roboassist_vla.control import Pose2D
 from roboassist_vla.envs.predicates import LIFT_HEIGHT, GraspCheck, grasp_check
 from roboassist_vla.planner.robot_task import ParamValue
-from roboassist_vla.runtime.base_motion import WORK_STATION, BaseDrive, with_base
+from roboassist_vla.runtime.base_motion import (
+    HANDOVER_STATION,
+    LEAVE_STATION,
+    WALKING_WORK_STATION,
+    WORK_STATION,
+    BaseDrive,
+    with_base,
+)
 from roboassist_vla.runtime.expert_view import ExpertView
 from roboassist_vla.runtime.skill import Skill, SkillTick
 from roboassist_vla.runtime.skill_sources import ExpertPolicy, make_policy
+from roboassist_vla.runtime.skills.carry import CarryStow
 from roboassist_vla.runtime.skills.context import SkillContext, ready_action
 from roboassist_vla.runtime.work_stations import (
     grasp_station,
+    handover_staging,
     handover_station,
     place_station,
 )
@@ -65,6 +81,8 @@ class ManipulationSkill(Skill):
         self._last = np.zeros(0)
         self._held = 0
         self._from = np.zeros(0)
+        self._raw = np.zeros(0)
+        self.stow: CarryStow | None = None
 
     # ------------------------------------------------------------------------------- start
     def start(self, params: Mapping[str, ParamValue], obs: dict[str, Any], info: dict[str, Any]) -> None:
@@ -83,8 +101,13 @@ class ManipulationSkill(Skill):
         else:
             station = handover_station(env.surgeon)
         self.station = station
-        self.drive = BaseDrive(Pose2D(station.x, station.y, station.yaw), [], WORK_STATION,
-                               self.ctx.limits.station_s)  # fmt: skip
+        # Whatever the hand held is let go of (place, handover) or not yet held (a new grasp) from here.
+        self.ctx.carrying = None
+        cfg = WALKING_WORK_STATION if env.base == "walking" else WORK_STATION
+        limit = self.ctx.limits.station_s
+        if self.kind == "handover":
+            cfg, limit = HANDOVER_STATION, self.ctx.limits.handover_station_s
+        self.drive = BaseDrive(Pose2D(station.x, station.y, station.yaw), [], cfg, limit)
         self.phase, self.steps = "station", 0
 
     # -------------------------------------------------------------------------------- tick
@@ -102,13 +125,17 @@ class ManipulationSkill(Skill):
             return SkillTick.running(self._still(hold))
         if self.phase == "act":
             return self._act(obs, info)
+        if self.phase == "stow":
+            return self._stow(obs, info)
+        if self.phase == "leave":
+            return self._leave()
         if self.steps >= self.ctx.steps(limits.verify_s):
             return self._verify()
         assert self.view is not None
         return SkillTick.running(self._still(self._last))
 
     def _toward_ready(self, step: int) -> np.ndarray:
-        """The hold action blended toward the ready action, all the way at the end of ``settle``."""
+        """The hold action blended toward the ready action, all the way after ``settle_s``."""
         u = min(1.0, step / self.ctx.steps(self.ctx.limits.settle_s))
         if step <= 1:
             self._from = np.array(self._hold(), dtype=np.float64, copy=True)
@@ -162,6 +189,7 @@ class ManipulationSkill(Skill):
             return SkillTick.failed("policy returned a non-finite action")
         if elapsed > ctx.limits.act_call_s:
             return SkillTick.failed(f"policy call took {elapsed:.2f} s (limit {ctx.limits.act_call_s} s)")
+        self._raw = action
         self._last = self.view.full_action(action, self._hold())
         if self.policy.done or self._held_long_enough():
             self._enter("verify")
@@ -174,6 +202,23 @@ class ManipulationSkill(Skill):
                     f"; lift {c.lift:.3f} m, hand contact {c.touches_hand}, other contacts {c.other_contacts}"
                 )
             return SkillTick.failed(detail + ")")
+        return SkillTick.running(self._last)
+
+    def _leave(self) -> SkillTick:
+        """Back to the staging pose after a handover; a base that cannot get there within the limit
+        leaves the delivery made (the effect holds) and navigation plans from where it stands."""
+        env, drive = self.ctx.env, self.drive
+        assert drive is not None
+        if drive.arrived or drive.timed_out(env.time):
+            return SkillTick.succeeded(f"{self.obj} delivered (handover)")
+        return SkillTick.running(with_base(self._toward_ready(self.steps), drive.command(env)))
+
+    def _stow(self, obs: dict[str, Any], info: dict[str, Any]) -> SkillTick:
+        """The carry posture (:mod:`.carry`), then back to ``verify`` (the hold checked again)."""
+        assert self.stow is not None and self.view is not None
+        self._last = self.view.full_action(self.stow.act(obs, info), self._hold())
+        if self.stow.arrived or self.steps >= self.ctx.steps(self.ctx.limits.stow_s):
+            self._enter("verify")
         return SkillTick.running(self._last)
 
     def _grasp_check(self) -> GraspCheck:
@@ -195,13 +240,26 @@ class ManipulationSkill(Skill):
         env = self.ctx.env
         if self.kind == "grasp":
             check = self._grasp_check()
+            if check.success and not self.two_hand and self.stow is None:
+                assert self.view is not None
+                self.stow = CarryStow(self.view, self._raw)
+                self._enter("stow")
+                return SkillTick.running(self._still(self._last))
             if check.success:
-                return SkillTick.succeeded(f"holding the {self.obj} {check.lift:.3f} m up")
+                self.ctx.carrying = self.obj
+                posture = " in the carry posture" if self.stow is not None else ""
+                return SkillTick.succeeded(f"holding the {self.obj} {check.lift:.3f} m up{posture}")
             return SkillTick.failed(
                 f"not held: lift {check.lift:.3f} m (needs {LIFT_HEIGHT}), hand contact "
                 f"{check.touches_hand}, other contacts {check.other_contacts}"
             )
         mode = next((d.mode for d in env.deliveries if d.object == self.obj), None)
+        if mode == self.kind == "handover" and self.phase != "leave":
+            staging = handover_staging(env.surgeon)
+            self.drive = BaseDrive(Pose2D(staging.x, staging.y, staging.yaw), [], LEAVE_STATION,
+                                   self.ctx.limits.handover_station_s)  # fmt: skip
+            self._enter("leave")
+            return SkillTick.running(self._still(self._last))
         if mode == self.kind:
             return SkillTick.succeeded(f"{self.obj} delivered ({mode})")
         return SkillTick.failed(f"{self.obj} not delivered by the env's predicate (found: {mode})")
