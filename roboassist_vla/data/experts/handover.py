@@ -96,9 +96,6 @@ class HandoverExpert(HeldObjectExpert):
     LYING_PRESENT_HEIGHT = 0.008  # m between a lying object and the palm where the grasp opens
     # In ``present``, an object this far (m, horizontally) off the point above the palm goes back to ``over``.
     REAPPROACH_OFFSET = 0.03
-    # The approach's time limit (control steps): from the carry pose the palm-up arm rises ~0.35 m to
-    # the standoff, ~1.4 s at the nominal 0.25 m/s, up to 1.8 s at the slowest seeded speed.
-    APPROACH_STEPS = 90
     STALL_STEPS = 5  # control steps over which a palm that moved less than STALL_MOVE (m) has stalled
     STALL_MOVE = 0.002
 
@@ -198,15 +195,7 @@ class HandoverExpert(HeldObjectExpert):
         return self.env.surgeon.hand_contact(self.env.data, geoms)
 
     # ------------------------------------------------------------------------------------ control
-    @property
-    def holding_back(self) -> bool:
-        """Until the palm has first been offered, the approach keeps the arm where it is: moving toward
-        a hand that is still being held out brings the robot inside its protective separation."""
-        return self.phase == "approach" and self.tracker.last_offered is None
-
     def _set_goal(self, info: dict[str, Any]) -> None:
-        if self.holding_back:
-            return
         if self.lying and self.phase in self.TRACKING:
             self._set_lying_goal(info)
         elif self.phase in ("approach", "wait"):
@@ -251,10 +240,6 @@ class HandoverExpert(HeldObjectExpert):
         n = self.steps_in_phase
         if not self.grasped and self.phase in ("over", "present") and self._stalled():
             return True  # the palm-up arm is at its reach: waiting longer only costs episode time
-        if self.holding_back:
-            return False
-        if self.phase == "approach" and not reached:
-            return n >= self.APPROACH_STEPS
         if self.phase == "wait":
             return self.tracker.offered and n >= self._dwell + self._wait_extra
         if self.phase == "present" and self.grasped and self.surgeon_touches():
@@ -296,8 +281,6 @@ class HandoverExpert(HeldObjectExpert):
         self.read_palm()
         if not self.done:
             self._go_back(info)
-        if self.holding_back:
-            self.steps_in_phase = 0  # the approach's time limit runs from when it starts to move
         if self.phase in self.TRACKING:
             self._goal_set = False  # re-aim at the live palm this step
         if self.phase == self.release_phase and not self.tracker.offered and self._last_arm is not None:
