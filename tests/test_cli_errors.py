@@ -84,7 +84,7 @@ def test_value_the_parser_cannot_take_is_a_usage_error(capsys):
 def test_dataset_without_subcommand_is_a_usage_error(capsys):
     assert cli_main(["dataset"]) == 2
     err = capsys.readouterr().err
-    assert "usage: roboassist dataset <summary|verify|viz>" in err
+    assert "usage: roboassist dataset <summary|verify|upgrade|viz>" in err
     assert cli_main(["dataset", "fly"]) == 2
     assert "unknown subcommand 'fly'" in _one_line(capsys, "roboassist dataset fly")
     assert cli_main(["dataset", "--help"]) == 0  # usage on request is not an error
