@@ -8,13 +8,16 @@ from roboassist_vla.runtime.deployment import DeploymentResult
 
 # What this runtime does not do yet; printed in every report so that no reader mistakes it for done.
 MISSING = (
-    "learned skills: only the scripted experts are registered (`--skills.source=scripted`); a learned "
-    "source registers itself with `runtime.skill_sources.register_source`",
+    "grasps that hold while carried: the scripted claw pinch of the surgical instrument and the syringe "
+    "loses the object within ~0.5 s of the lift (its per-skill env counts the lift itself as success)",
+    "learned skills by default: `--skills.source=learned` runs the shipped experts, most of them below "
+    "90% in their own envs, so the default is the scripted experts",
     "perception from frames: s_t (robot place, possession, object sites) and the surgeon's visual events "
     "are read from the simulation (privileged), not estimated from camera frames",
     "two-hand place and handover (drape, box): the scripted experts need the per-skill env's two-hand "
     "held start; the skill fails with that reason",
-    "left-hand manipulation: the scripted experts use the right hand",
+    "left-hand manipulation: the scripted experts use the right hand, but the planner may give a task "
+    "to the left (it fails at dispatch)",
 )
 
 
