@@ -31,7 +31,9 @@ class DeployBenchConfig:
     n: int = 20
     first_seed: int = 0
     sources: tuple[str, ...] = ("scripted",)
-    deploy: DeploymentConfig = field(default_factory=lambda: DeploymentConfig(rerun=RerunConfig(enabled=False)))
+    deploy: DeploymentConfig = field(
+        default_factory=lambda: DeploymentConfig(rerun=RerunConfig(enabled=False))
+    )
 
 
 def run_source(cfg: DeployBenchConfig, source: str) -> list[DeploymentResult]:
@@ -67,8 +69,8 @@ def main(argv: list[str] | None = None) -> None:
     cfg = draccus.parse(DeployBenchConfig, args=argv)
     wall = time.perf_counter()
     lines = [summary(source, run_source(cfg, source)) for source in cfg.sources]
-    print(f"\n{cfg.deploy.procedure} {list(cfg.deploy.objects)}, base {cfg.deploy.base}, n={cfg.n} per source "
-          f"({time.perf_counter() - wall:.0f} s wall)")  # fmt: skip
+    setup = f"{cfg.deploy.procedure} {list(cfg.deploy.objects)}, base {cfg.deploy.base}, n={cfg.n} per source"
+    print(f"\n{setup} ({time.perf_counter() - wall:.0f} s wall)")
     print("\n".join(lines))
 
 

@@ -155,6 +155,15 @@ class SkillLibrary:
     def names(self) -> tuple[str, ...]:
         return tuple(s.name for s in self.skills)
 
+    @property
+    def hands(self) -> tuple[str, ...]:
+        """The hands a skill of K can be given (its ``hand`` parameter's domain; all when none has one)."""
+        for s in self.skills:
+            for p in s.params:
+                if p.name == "hand":
+                    return p.choices
+        return HANDS
+
     def spec(self, skill: str) -> SkillSpec:
         try:
             return self._by_name[skill]  # type: ignore[attr-defined]
@@ -268,10 +277,13 @@ class SkillLibrary:
         return lines
 
 
-def default_skill_library(objects: Iterable[str] = OBJECTS) -> SkillLibrary:
-    """The library used by RoboAssist and every baseline (same skills for all methods)."""
-    objs = tuple(objects)
-    hand = ParamSpec("hand", HANDS)
+def default_skill_library(objects: Iterable[str] = OBJECTS, hands: Iterable[str] = HANDS) -> SkillLibrary:
+    """The library used by RoboAssist and every baseline (same skills for all methods); ``hands``: the
+    hands the robot's manipulation skills can drive (a deployment whose experts use one hand says so)."""
+    objs, usable = tuple(objects), tuple(hands)
+    if not usable or any(h not in HANDS for h in usable):
+        raise ValueError(f"hands={usable!r} must be a non-empty subset of {HANDS}")
+    hand = ParamSpec("hand", usable)
     skills = [
         SkillSpec("navigate", "walk the base to a place", (ParamSpec("target", LOCATIONS),), _navigate),
         SkillSpec("retreat", "back off to standby", (), _retreat),

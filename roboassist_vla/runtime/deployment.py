@@ -36,6 +36,7 @@ from roboassist_vla.planner.baselines.reactive_agent import ReactiveAgent
 from roboassist_vla.planner.baselines.scripted_fsm import ScriptedFSM
 from roboassist_vla.planner.history import PlanningCall
 from roboassist_vla.planner.observations import Dispatch, Interrupt, Observations
+from roboassist_vla.planner.skills import default_skill_library
 from roboassist_vla.planner.symbolic_episode import Method, SymbolicEpisodeConfig
 from roboassist_vla.planner.workflow_knowledge import Procedure, default_workflow
 from roboassist_vla.runtime.agent_log import AgentLog
@@ -45,7 +46,7 @@ from roboassist_vla.runtime.executor import SkillExecutor
 from roboassist_vla.runtime.handover_l2 import HandoverL2, make_monitor
 from roboassist_vla.runtime.privileged_perception import PrivilegedPerception
 from roboassist_vla.runtime.simulated_surgeon import SimulatedSurgeon, restrict, scaled
-from roboassist_vla.runtime.skill_sources import check_source
+from roboassist_vla.runtime.skill_sources import EXPERT_HANDS, check_source
 from roboassist_vla.runtime.skills.context import SkillContext
 from roboassist_vla.runtime.skills.manipulate import ManipulationSkill
 from roboassist_vla.runtime.work_stations import instrument_row, row_positions
@@ -59,12 +60,13 @@ STANDBY_BACK_M = 0.7  # standby: this far behind the start station (clear of eve
 def make_method(cfg: DeploymentConfig, procedure: Procedure) -> Method:
     """The planner method ``cfg.method`` over ``procedure`` (same backend and agent options for all)."""
     if cfg.method == "fsm":
-        return ScriptedFSM(procedure, config=cfg.agent)
+        return ScriptedFSM(procedure, config=cfg.agent)  # one object at a time, the first free hand
     backend = make_backend(cfg.backend)
+    skills = default_skill_library(hands=EXPERT_HANDS)
     if cfg.method == "reactive":
-        return ReactiveAgent(procedure, backend, cfg.agent)
+        return ReactiveAgent(procedure, backend, cfg.agent, skills)
     policy = ReplanPolicy.FULL if cfg.method == "fullreplan" else ReplanPolicy.RESIDUAL
-    return RoboAssistAgent(procedure, backend, replace(cfg.agent, replanning=policy))
+    return RoboAssistAgent(procedure, backend, replace(cfg.agent, replanning=policy), skills)
 
 
 def deployment_procedure(cfg: DeploymentConfig) -> Procedure:

@@ -28,6 +28,9 @@ from roboassist_vla.runtime.expert_view import ExpertView
 from roboassist_vla.sim.exceptions import ConfigError
 
 MANIPULATION_SKILLS = ("grasp", "place", "handover")
+# The hands a one-hand expert drives (every source's experts were made for the right arm); the
+# planner is given only these, so that it never plans a task no skill can run.
+EXPERT_HANDS = ("right",)
 
 
 class ExpertPolicy(Protocol):

@@ -6,11 +6,13 @@ from dataclasses import dataclass, field
 
 import pytest
 
+from roboassist_vla.planner.agent_state import AgentConfig, ReplanPolicy
 from roboassist_vla.planner.agent_step import RoboAssistAgent, replay
 from roboassist_vla.planner.baselines.full_replan import full_replan_agent
 from roboassist_vla.planner.baselines.reactive_agent import ReactiveAgent
 from roboassist_vla.planner.baselines.scripted_fsm import ScriptedFSM
-from roboassist_vla.planner.observations import Observations
+from roboassist_vla.planner.observations import Dispatch, Observations
+from roboassist_vla.planner.skills import default_skill_library
 from roboassist_vla.planner.symbolic_episode import SymbolicEpisodeConfig, draw_episode, run_episode
 from roboassist_vla.planner.workflow_knowledge import default_workflow
 
@@ -134,3 +136,48 @@ def test_agent_is_replayable_from_its_observation_log() -> None:
     assert [r.commands for r in results] == recorder.commands
     strip = lambda s: (s.tasks, s.phi, s.track, s.memory, s.world)  # noqa: E731 (latencies differ)
     assert strip(final) == strip(recorder.last)
+
+
+@dataclass
+class _Dispatches:
+    """Records every task a method dispatches (the method itself is unchanged)."""
+
+    method: object
+    tasks: list = field(default_factory=list)
+
+    def __getattr__(self, name: str):
+        return getattr(self.method, name)
+
+    def step(self, state, obs: Observations):
+        result = self.method.step(state, obs)
+        self.tasks += [c.task for c in result.commands if isinstance(c, Dispatch)]
+        return result
+
+
+@pytest.mark.parametrize("policy", [ReplanPolicy.RESIDUAL, ReplanPolicy.FULL, "reactive"])
+@pytest.mark.parametrize("seed", [2, 4, 6])  # seeds where the two-handed default plans a left-hand task
+def test_a_one_handed_robot_is_planned_with_that_hand_only(policy, seed: int) -> None:
+    # A deployment whose experts drive only the right arm gives the planner only that hand: no task
+    # names the left hand, and RoboAssist and FullReplan still complete the episode, one object in the
+    # hand at a time (the Reactive baseline fails some of these disturbed episodes with both hands).
+    spec = draw_episode(seed, DEFAULT, WF)
+    both = _Dispatches(RoboAssistAgent(spec.procedure))
+    run_episode(both, seed, DEFAULT, WF)
+    assert "left" in {dict(t.params).get("hand") for t in both.tasks}  # the case this test is about
+    right_only = default_skill_library(hands=("right",))
+    if policy == "reactive":
+        agent = ReactiveAgent(spec.procedure, skills=right_only)
+    else:
+        agent = RoboAssistAgent(spec.procedure, config=AgentConfig(replanning=policy), skills=right_only)
+    method = _Dispatches(agent)
+    result = run_episode(method, seed, DEFAULT, WF)
+    assert result.success or policy == "reactive", result.failure
+    hands = {dict(t.params).get("hand") for t in method.tasks} - {None}
+    assert hands == {"right"}, hands
+
+
+def test_a_skill_library_without_a_hand_is_refused() -> None:
+    with pytest.raises(ValueError, match="hands"):
+        default_skill_library(hands=())
+    with pytest.raises(ValueError, match="hands"):
+        default_skill_library(hands=("third",))

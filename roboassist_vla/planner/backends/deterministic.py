@@ -26,7 +26,6 @@ from roboassist_vla.planner.memory import Requirement
 from roboassist_vla.planner.robot_task import ParamValue, TaskRole
 from roboassist_vla.planner.vocabulary import (
     HANDOVER_TABLE,
-    HANDS,
     OPERATING_TABLE,
     STERILE_TABLE,
     grasp_skill,
@@ -61,7 +60,8 @@ class _Builder:
             self.add("navigate", {"target": location}, req, role)
 
     def free_a_hand(self, req: Requirement, upcoming: list[str]) -> str:
-        free = self.state.free_hands()
+        usable = self.request.skills.hands
+        free = [h for h in self.state.free_hands() if h in usable]
         if free:
             return free[0]
 
@@ -69,7 +69,7 @@ class _Builder:
             obj = self.state.held_by(hand)
             return upcoming.index(obj) if obj in upcoming else len(upcoming)
 
-        hand = max(HANDS, key=rank)
+        hand = max(usable, key=rank)
         obj = self.state.held_by(hand)
         assert obj is not None
         self.go(STERILE_TABLE, req, TaskRole.STOW)

@@ -46,7 +46,7 @@ from roboassist_vla.runtime.base_motion import (
 )
 from roboassist_vla.runtime.expert_view import ExpertView
 from roboassist_vla.runtime.skill import Skill, SkillTick
-from roboassist_vla.runtime.skill_sources import ExpertPolicy, make_policy
+from roboassist_vla.runtime.skill_sources import EXPERT_HANDS, ExpertPolicy, make_policy
 from roboassist_vla.runtime.skills.carry import CarryStow
 from roboassist_vla.runtime.skills.context import SkillContext, ready_action
 from roboassist_vla.runtime.work_stations import (
@@ -165,9 +165,9 @@ class ManipulationSkill(Skill):
         ctx = self.ctx
         try:
             if self.policy is None:
-                if self.hand != "right" and not self.two_hand:
+                if self.hand not in EXPERT_HANDS and not self.two_hand:
                     return SkillTick.failed(
-                        f"{self.kind} with the {self.hand} hand: the experts use the right"
+                        f"{self.kind} with the {self.hand} hand: the experts use {EXPERT_HANDS}"
                     )
                 self.view = ExpertView(ctx.env, self.obj, self.area)
                 self.policy = make_policy(ctx.source, self.kind, self.obj, self.view)
