@@ -5,7 +5,8 @@ safety layers supervise (:mod:`.body_supervision`: L3 every tick, L2 while a han
 (:mod:`.handover_l2`, the ``monitor`` backend), L1 on every base command, one arbiter L3 > L2 > L1)
 before the whole-body controller runs it. Every ``1 / decision_hz`` s a decision cycle:
 
-1. perception reads s_t from the simulation (:mod:`.privileged_perception`: privileged);
+1. perception reads s_t (``--perception``, :mod:`.perception_sources`: privileged from the simulation,
+   or the camera table inventory and memory for the object sites);
 2. the simulated surgeon's utterances, visual events and request updates since the last cycle
    become the agent's evidence (:mod:`.simulated_surgeon`);
 3. the executor's feedback (finished, failed, canceled tasks with the state they left) is collected;
@@ -43,7 +44,7 @@ from roboassist_vla.runtime.body_supervision import BodySupervision
 from roboassist_vla.runtime.deployment_config import DeploymentConfig
 from roboassist_vla.runtime.executor import SkillExecutor
 from roboassist_vla.runtime.handover_l2 import HandoverL2, make_monitor
-from roboassist_vla.runtime.privileged_perception import PrivilegedPerception
+from roboassist_vla.runtime.perception_sources import make_perception
 from roboassist_vla.runtime.simulated_surgeon import SimulatedSurgeon, restrict, scaled
 from roboassist_vla.runtime.skill_sources import check_source
 from roboassist_vla.runtime.skills.context import SkillContext
@@ -161,7 +162,7 @@ class Deployment:
             confirm_after_s=cfg.surgeon.confirm_after_s,
         )  # fmt: skip
         self.surgeon = SimulatedSurgeon(env, self.procedure, cfg.seed, surgeon_cfg)
-        self.perception = PrivilegedPerception(env, self._standby())
+        self.perception = make_perception(cfg.perception, env, self._standby())
         ctx = SkillContext(env, cfg.skills.source, row_positions(self.objects), self._standby(), cfg.seed,
                            cfg.skills.limits, on_handover=self.surgeon.on_handover)  # fmt: skip
         self.executor = SkillExecutor(

@@ -14,7 +14,7 @@ from roboassist_vla.safety.config import SafetyConfig
 from roboassist_vla.sim.exceptions import ConfigError
 
 METHODS = ("roboassist", "fullreplan", "reactive", "fsm")
-PERCEPTION = ("privileged",)
+PERCEPTION = ("privileged", "camera")  # the sources of runtime/perception_sources.py
 MONITORS = ("geometric", "learned", "cascade")
 
 
