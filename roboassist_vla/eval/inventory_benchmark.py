@@ -48,7 +48,7 @@ class InventoryBenchConfig:
     first_seed: int = EVAL_SEEDS.start
     inventory: InventoryConfig = field(default_factory=InventoryConfig)
     match_m: float = 0.10
-    min_visible_px: int = 30
+    min_visible_px: int = 10
 
 
 @dataclass

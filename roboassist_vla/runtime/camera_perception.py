@@ -19,6 +19,9 @@ The room's map (table tops, their heights and the handover slots) and the camera
 and room knowledge, read from the model. An inventory update runs at most every
 ``update_period_s`` of simulated time, and whenever the set of held objects changed (a grasp or
 release is seen at once); between updates the last state is reused.
+
+For scoring only, every ``world`` call also counts how its object sites agree with the privileged
+reading (:attr:`CameraPerception.agreement`); nothing decides on it.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ from __future__ import annotations
 import math
 import time
 import weakref
+from collections import Counter
 
 import numpy as np
 
@@ -103,6 +107,9 @@ class CameraPerception:
         self.frames: list[RgbdFrame] = []
         self.detections: list[Detection] = []
         self.update_ms: list[float] = []
+        # Per world() call and object: same site as the privileged reading, a different site, a site
+        # only the camera has (privileged: none yet, e.g. still settling), or only privileged has.
+        self.agreement: Counter[str] = Counter()
 
     # ------------------------------------------------------------------- the privileged channels
     def robot_location(self) -> str | None:
@@ -186,7 +193,21 @@ class CameraPerception:
                 continue
             if not (site in HANDOVER_SLOTS and site in sites.values()):
                 sites[obj] = site
+        self._score(objects, sites)
         return WorldState.from_layout(self.robot_location(), sites, hands, delivered)
+
+    def _score(self, objects: tuple[str, ...], sites: dict[str, str]) -> None:
+        reference = self.privileged.world(objects).object_sites()
+        for obj in objects:
+            mine, truth = sites.get(obj), reference.get(obj)
+            if mine is None and truth is None:
+                continue
+            if mine == truth:
+                self.agreement["same"] += 1
+            elif mine is None or truth is None:
+                self.agreement["camera_only" if truth is None else "privileged_only"] += 1
+            else:
+                self.agreement["different"] += 1
 
     def close(self) -> None:
         self.renderer.close()

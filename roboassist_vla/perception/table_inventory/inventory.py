@@ -4,9 +4,11 @@ One update: every frame's pixels over a known table top, off the robot, become b
 (:mod:`.blobs`); each blob's shape and colour features (:mod:`.features`) go through the trained
 classifier (:mod:`.classifier`); a blob whose best class is not background and whose vote share
 reaches ``min_confidence`` is a detection. The scenes hold at most one object of each class, so the
-most confident blob of a class is its detection, and other blobs of that class within the class's
-footprint radius of it are its fragments (a box whose sides a far camera sees apart); what is left of
-a class elsewhere is dropped as a duplicate.
+most confident blob of a class (the largest among equals) is its detection, and the other blobs of
+that class that fit with it inside the class's size (the union's footprint diagonal within twice its
+footprint radius, plus :data:`MERGE_SLACK_M`) are its fragments (an instrument a finger cuts in two,
+a box whose sides a far camera sees apart); what is left of a class elsewhere is dropped as a
+duplicate.
 
 Position: the centre of the footprint's bounding box (xy) at half the blob's top height above the
 table (z): a resting object's centre, since the camera sees its top and near sides, not its
@@ -28,6 +30,7 @@ from roboassist_vla.perception.table_inventory.table_map import TableTop
 from roboassist_vla.sim.scene.objects import object_class
 
 MIN_CONFIDENCE = 0.4
+MERGE_SLACK_M = 0.02
 
 
 @dataclass(frozen=True)
@@ -53,6 +56,11 @@ def blob_position(blob: Blob, table: TableTop) -> np.ndarray:
     lo, hi = np.percentile(blob.points[:, :2], [2, 98], axis=0)
     top = float(np.percentile(blob.heights, 98))
     return np.array([*((lo + hi) / 2.0), table.top_z + 0.5 * top])
+
+
+def _diagonal(points: np.ndarray) -> float:
+    lo, hi = np.percentile(points[:, :2], [2, 98], axis=0)
+    return float(np.linalg.norm(hi - lo))
 
 
 def _merged(blobs: Sequence[Blob]) -> Blob:
@@ -95,17 +103,16 @@ class TableInventory:
             mine = [i for i in np.flatnonzero(best == k) if probs[i, k] >= self.min_confidence]
             if not mine:
                 continue
-            top = max(mine, key=lambda i: (probs[i, k], len(blobs[i].points)))
+            mine.sort(key=lambda i: (-probs[i, k], -len(blobs[i].points)))
+            top = mine[0]
             table = self.tables[blobs[top].table]
-            anchor = blob_position(blobs[top], table)
-            reach = object_class(name).footprint_radius
-            parts = [
-                blobs[i]
-                for i in mine
-                if blobs[i].table == table.name
-                and np.linalg.norm(blob_position(blobs[i], table)[:2] - anchor[:2]) <= reach
-            ]
-            blob = _merged(parts)
+            size = 2.0 * object_class(name).footprint_radius + MERGE_SLACK_M
+            blob = blobs[top]
+            for i in mine[1:]:
+                if blobs[i].table == table.name:
+                    union = _merged([blob, blobs[i]])
+                    if _diagonal(union.points) <= size:
+                        blob = union
             position = blob_position(blob, table)
             out.append(
                 Detection(

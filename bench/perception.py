@@ -1,0 +1,58 @@
+"""Camera table inventory benchmark: detection, class confusion, position error and update time on
+held-out seeded scenes (``roboassist_vla.eval.inventory_benchmark``).
+
+Run: ``.venv/bin/python bench/perception.py [--bench.scenes=200] [--bench.inventory.model=PATH]
+[--bench.inventory.width=W --bench.inventory.height=H]`` (a model trained at that size:
+``python -m roboassist_vla.eval.inventory_training``). Training seeds
+(``eval.inventory_scenes.TRAIN_SEEDS``) and these held-out seeds are disjoint. One thread: llvmpipe,
+OpenCV and the BLAS run single-threaded, so the update time is what one core pays. Prints the table
+and writes it with the raw numbers to ``outputs/bench/perception.json``.
+"""
+
+from __future__ import annotations
+
+import os
+
+# Before numpy, OpenCV and Mesa load: one thread each (the update time on one core).
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "LP_NUM_THREADS"):
+    os.environ[_var] = "1"
+
+import json  # noqa: E402
+from dataclasses import asdict, dataclass, field  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import cv2  # noqa: E402
+import draccus  # noqa: E402
+
+import roboassist_vla.sim  # noqa: E402, F401  (MUJOCO_GL before mujoco is imported)
+from roboassist_vla.eval.inventory_benchmark import (  # noqa: E402
+    InventoryBenchConfig,
+    format_table,
+    run_benchmark,
+)
+
+
+@dataclass
+class PerceptionBenchConfig:
+    bench: InventoryBenchConfig = field(default_factory=InventoryBenchConfig)
+    output: Path = Path("outputs/bench/perception.json")
+
+
+def main() -> None:
+    cfg = draccus.parse(PerceptionBenchConfig)
+    cv2.setNumThreads(1)
+    summary = run_benchmark(cfg.bench).summary()
+    table = format_table(summary)
+    b = cfg.bench
+    seeds = f"{b.first_seed}..{b.first_seed + b.scenes - 1}"
+    print(f"held-out seeds {seeds}, cameras {list(b.inventory.cameras)} at {b.inventory.width}x"
+          f"{b.inventory.height}, match within {b.match_m} m, visible >= {b.min_visible_px} px")  # fmt: skip
+    print(table)
+    cfg.output.parent.mkdir(parents=True, exist_ok=True)
+    config = json.loads(json.dumps(asdict(cfg.bench), default=str))
+    cfg.output.write_text(json.dumps({"config": config, **summary, "table": table}, indent=1) + "\n")
+    print(f"-> {cfg.output}")
+
+
+if __name__ == "__main__":
+    main()
