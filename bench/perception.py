@@ -41,16 +41,22 @@ class PerceptionBenchConfig:
 def main() -> None:
     cfg = draccus.parse(PerceptionBenchConfig)
     cv2.setNumThreads(1)
-    summary = run_benchmark(cfg.bench).summary()
-    table = format_table(summary)
     b = cfg.bench
-    seeds = f"{b.first_seed}..{b.first_seed + b.scenes - 1}"
-    print(f"held-out seeds {seeds}, cameras {list(b.inventory.cameras)} at {b.inventory.width}x"
-          f"{b.inventory.height}, match within {b.match_m} m, visible >= {b.min_visible_px} px")  # fmt: skip
-    print(table)
+    print(f"cameras {list(b.inventory.cameras)} at {b.inventory.width}x{b.inventory.height}, match within "
+          f"{b.match_m} m, visible >= {b.min_visible_px} px")  # fmt: skip
+    titles = {
+        "scenes": f"seeded scenes, held-out seeds {b.first_seed}..{b.first_seed + b.scenes - 1}",
+        "start": f"deployment start (object sets {list(b.start_sets)} in the instrument row), seeds "
+                 f"{b.first_seed}..{b.first_seed + b.start_scenes - 1} per set",
+    }  # fmt: skip
+    report = {"config": json.loads(json.dumps(asdict(b), default=str))}
+    for name, scores in run_benchmark(b).items():
+        summary = scores.summary()
+        table = format_table(summary)
+        print(f"\n## {titles[name]}\n{table}")
+        report[name] = {**summary, "table": table}
     cfg.output.parent.mkdir(parents=True, exist_ok=True)
-    config = json.loads(json.dumps(asdict(cfg.bench), default=str))
-    cfg.output.write_text(json.dumps({"config": config, **summary, "table": table}, indent=1) + "\n")
+    cfg.output.write_text(json.dumps(report, indent=1) + "\n")
     print(f"-> {cfg.output}")
 
 

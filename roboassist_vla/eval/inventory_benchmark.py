@@ -10,16 +10,24 @@ objects (and over every object on a table), precision, the confusion of each vis
 what was detected nearest to it (``missed``: nothing within ``match_m``), position error of the
 matches (median, p95, m), the share of matches on the right site (table or handover slot), and the
 update time (render and detection, ms).
+
+A second set, *start*, scores the deployment's first inventory: its world at the start
+(:func:`~.inventory_scenes.start_env`: the deployment's objects in the instrument row, the robot at
+its start station) for each object set of ``start_sets`` (together they cover the seven classes) and
+``start_scenes`` held-out seeds each, classified among that set as the deployment does
+(``inventory.known_objects_only``).
 """
 
 from __future__ import annotations
 
 import time
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from roboassist_vla.envs.workflow import WorkflowEnv
 from roboassist_vla.eval.inventory_scenes import (
     EVAL_SEEDS,
     BlobLabeller,
@@ -27,6 +35,7 @@ from roboassist_vla.eval.inventory_scenes import (
     ground_truth,
     render_scene,
     scene_env,
+    start_env,
 )
 from roboassist_vla.perception.table_inventory.classifier import ObjectClassifier
 from roboassist_vla.perception.table_inventory.config import InventoryConfig
@@ -49,6 +58,11 @@ class InventoryBenchConfig:
     inventory: InventoryConfig = field(default_factory=InventoryConfig)
     match_m: float = 0.10
     min_visible_px: int = 10
+    start_scenes: int = 30  # per object set
+    # The deployments' object sets (comma-separated): the demo's pair, the test's cup, and the others.
+    start_sets: tuple[str, ...] = (
+        "surgical_instrument,gauze", "blue_capped_cup", "bottle,syringe,gauze", "surgical_drape,aluminum_box",
+    )  # fmt: skip
 
 
 @dataclass
@@ -141,26 +155,26 @@ def _score_scene(
         scores.true_detections[d.object_class] += i in matched
 
 
-def run_benchmark(cfg: InventoryBenchConfig) -> InventoryScores:
-    """Score ``cfg.scenes`` held-out scenes (see the module docstring)."""
-    seeds = range(cfg.first_seed, cfg.first_seed + cfg.scenes)
-    if seeds.start < EVAL_SEEDS.start or seeds.stop > EVAL_SEEDS.stop:
-        raise ValueError(f"held-out seeds {seeds} must lie in {EVAL_SEEDS} (disjoint from training)")
-    env = scene_env()
+def _score_env(
+    env: WorkflowEnv, seeds: range, draw: Callable[[WorkflowEnv, int], object], classifier: ObjectClassifier,
+    cfg: InventoryBenchConfig, expected: tuple[str, ...] | None = None,
+) -> InventoryScores:  # fmt: skip
+    """One inventory update per seed in ``env`` after ``draw(env, seed)``, scored; ``expected``: the
+    classes the blobs are classified among (None: all)."""
     labeller = BlobLabeller(env)
     robot = RobotSelfFilter(env.model)
-    classifier = ObjectClassifier.load(cfg.inventory.model)
     scores = InventoryScores()
     with RgbdRenderer(env.model, RenderConfig(cfg.inventory.width, cfg.inventory.height)) as renderer:
-        render_scene(env, renderer, cfg.inventory.cameras)  # the first render compiles shaders: not timed
         for seed in seeds:
-            draw_scene(env, seed)
+            draw(env, seed)
+            if seed == seeds.start:  # the first render compiles shaders: not timed
+                render_scene(env, renderer, cfg.inventory.cameras)
             tables = table_map(env)
             inventory = TableInventory(classifier, tables, cfg.inventory.min_confidence)
             t0 = time.perf_counter()
             frames = [renderer.frame(env.data, c) for c in cfg.inventory.cameras]
             t1 = time.perf_counter()
-            detections = inventory.detect(frames, lambda p: robot.robot_mask(env.data, p))
+            detections = inventory.detect(frames, lambda p: robot.robot_mask(env.data, p), expected)
             t2 = time.perf_counter()
             scores.render_ms.append(1e3 * (t1 - t0))
             scores.detect_ms.append(1e3 * (t2 - t1))
@@ -170,6 +184,44 @@ def run_benchmark(cfg: InventoryBenchConfig) -> InventoryScores:
             )
     env.close()
     return scores
+
+
+def _reset(env: WorkflowEnv, seed: int) -> None:
+    env.reset(seed=seed)
+
+
+def run_benchmark(cfg: InventoryBenchConfig) -> dict[str, InventoryScores]:
+    """Score ``cfg.scenes`` held-out scenes and the procedures' start scenes (see the module docstring)."""
+    seeds = range(cfg.first_seed, cfg.first_seed + max(cfg.scenes, cfg.start_scenes))
+    if seeds.start < EVAL_SEEDS.start or seeds.stop > EVAL_SEEDS.stop:
+        raise ValueError(f"held-out seeds {seeds} must lie in {EVAL_SEEDS} (disjoint from training)")
+    classifier = ObjectClassifier.load(cfg.inventory.model)
+    out = {"scenes": _score_env(scene_env(), range(cfg.first_seed, cfg.first_seed + cfg.scenes), draw_scene,
+                                classifier, cfg)}  # fmt: skip
+    if cfg.start_scenes > 0:
+        start = []
+        for names in cfg.start_sets:
+            objects = tuple(names.split(","))
+            env = start_env(objects)
+            known = objects if cfg.inventory.known_objects_only else None
+            seeds = range(cfg.first_seed, cfg.first_seed + cfg.start_scenes)
+            start.append(_score_env(env, seeds, _reset, classifier, cfg, known))
+        out["start"] = _merge_scores(start)
+    return out
+
+
+def _merge_scores(parts: list[InventoryScores]) -> InventoryScores:
+    total = InventoryScores()
+    for s in parts:
+        for name in ("visible", "on_table", "found_visible", "found_any", "detections", "true_detections",
+                     "right_site"):  # fmt: skip
+            getattr(total, name).update(getattr(s, name))
+        for c in OBJECT_CLASS_NAMES:
+            total.confusion[c].update(s.confusion[c])
+            total.errors_m[c] += s.errors_m[c]
+        total.render_ms += s.render_ms
+        total.detect_ms += s.detect_ms
+    return total
 
 
 def format_table(summary: dict) -> str:

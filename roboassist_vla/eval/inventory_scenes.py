@@ -27,10 +27,10 @@ from roboassist_vla.perception.table_inventory.rgbd import RgbdFrame, RgbdRender
 from roboassist_vla.perception.table_inventory.table_map import TableTop, table_at
 from roboassist_vla.planner.vocabulary import HANDOVER_TABLE, STERILE_TABLE
 from roboassist_vla.runtime.camera_perception import table_map
-from roboassist_vla.runtime.work_stations import handover_staging
+from roboassist_vla.runtime.work_stations import handover_staging, instrument_row
 from roboassist_vla.sim.poses import apply_pose
 from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES, object_class
-from roboassist_vla.sim.scene.operating_room import Station, set_base_pose, table_station
+from roboassist_vla.sim.scene.operating_room import OperatingRoomConfig, Station, set_base_pose, table_station
 
 TRAIN_SEEDS = range(10_000, 20_000)
 EVAL_SEEDS = range(0, 10_000)
@@ -53,6 +53,15 @@ class TrueObject:
 def scene_env() -> WorkflowEnv:
     """The env scenes are drawn in (build once, :func:`draw_scene` per seed)."""
     return WorkflowEnv(base="kinematic", obs_type="state", arms="both")
+
+
+def start_env(objects: tuple[str, ...]) -> WorkflowEnv:
+    """The deployment's world at its start with ``objects`` (``env.reset(seed)``): they lie in the
+    instrument row along the sterile table's near edge, the others are parked, the robot stands at
+    its start station facing the table, arms down (as ``runtime.deployment.Deployment`` builds it)."""
+    sterile = OperatingRoomConfig().tables.sterile_table
+    return WorkflowEnv(base="kinematic", obs_type="state", arms="both", on_table=objects,
+                       spawn=instrument_row(sterile, objects))  # fmt: skip
 
 
 def set_object_pose(env: WorkflowEnv, name: str, xy: np.ndarray, z: float, yaw: float) -> None:

@@ -4,7 +4,8 @@ Same interface as :class:`~roboassist_vla.runtime.privileged_perception.Privileg
 (``robot_location``, ``held_by``, ``world(objects) -> WorldState``); the channels:
 
 - ``object_at(o, s)`` **from the cameras**: each inventory update renders the configured cameras
-  (global and head, RGB-D), finds and classifies the objects on the sterile and handover table tops
+  (global and head, RGB-D), finds the objects on the sterile and handover table tops and classifies
+  them among the procedure's objects (the items prepared for it are known)
   (:class:`~roboassist_vla.perception.table_inventory.inventory.TableInventory`; no object pose is
   read from MuJoCo) and feeds :class:`~roboassist_vla.perception.table_inventory.memory.ObjectMemory`,
   which keeps every object's last seen place while it is out of view;
@@ -141,12 +142,16 @@ class CameraPerception:
         position = np.array([palm[0], palm[1], table.top_z + object_class(obj).rest_height])
         self.memory.released(obj, now, table.slot_of(palm[:2]) or table.name, position)
 
-    def observe(self) -> list[Detection]:
-        """Render the cameras, detect, and update the memory now (the timed inventory update)."""
+    def observe(self, objects: tuple[str, ...] | None = None) -> list[Detection]:
+        """Render the cameras, detect, and update the memory now (the timed inventory update);
+        ``objects``: the objects known to be in the room (with ``cfg.known_objects_only``)."""
         start = time.perf_counter()
         data = self.env.data
         self.frames = [self.renderer.frame(data, c) for c in self.cfg.cameras]
-        detections = self.inventory.detect(self.frames, lambda p: self.self_filter.robot_mask(data, p))
+        expected = objects if self.cfg.known_objects_only else None
+        detections = self.inventory.detect(
+            self.frames, lambda p: self.self_filter.robot_mask(data, p), expected
+        )
         self.detections = [d for d in detections if d.object_class not in self._held]
         self.memory.observe(self.env.time, self.detections, lambda p: clearly_in_view(self.frames, p))
         self._last_update = self.env.time
@@ -174,7 +179,7 @@ class CameraPerception:
         changed = held != self._held
         self._held = held
         if changed or now - self._last_update >= self.update_period_s - 1e-9:
-            self.observe()
+            self.observe(objects)
 
     def world(self, objects: tuple[str, ...]) -> WorldState:
         """s_t over ``objects`` (the procedure's); sites from M_t."""

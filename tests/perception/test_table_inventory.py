@@ -22,10 +22,12 @@ from roboassist_vla.eval.inventory_scenes import (
     set_object_pose,
 )
 from roboassist_vla.perception.table_inventory.blobs import find_blobs
+from roboassist_vla.perception.table_inventory.camera_model import back_project, focal_px, project
 from roboassist_vla.perception.table_inventory.config import InventoryConfig
 from roboassist_vla.perception.table_inventory.exceptions import InventoryConfigError
 from roboassist_vla.perception.table_inventory.inventory import Detection
 from roboassist_vla.perception.table_inventory.memory import MISSING_AFTER, Availability, ObjectMemory
+from roboassist_vla.perception.table_inventory.rgbd import RgbdFrame
 from roboassist_vla.planner.vocabulary import HANDOVER_TABLE, STERILE_TABLE
 from roboassist_vla.runtime.camera_perception import CameraPerception, table_map
 from roboassist_vla.runtime.deployment_config import PERCEPTION, DeploymentConfig
@@ -167,3 +169,23 @@ def test_memory_keeps_places_out_of_view_and_forgets_only_after_clear_views():
     memory.observe(11.0, [], in_view=lambda p: True)
     assert memory.availability("bottle") is Availability.MISSING
     assert math.isclose(memory.entries["bottle"].since, 11.0)
+
+
+# ------------------------------------------------------------------ camera model (no rendering)
+def test_projecting_then_back_projecting_a_point_returns_it_within_a_pixel():
+    rng = np.random.default_rng(0)
+    yaw, pitch = 0.4, -0.7  # looking down and to the side
+    rz = np.array([[math.cos(yaw), -math.sin(yaw), 0], [math.sin(yaw), math.cos(yaw), 0], [0, 0, 1]])
+    rx = np.array([[1, 0, 0], [0, math.cos(pitch), -math.sin(pitch)], [0, math.sin(pitch), math.cos(pitch)]])
+    frame = RgbdFrame("head", np.zeros((240, 320, 3), np.uint8), np.zeros((240, 320), np.float32),
+                      np.array([0.2, -0.1, 1.5]), rz @ rx, 65.0)  # fmt: skip
+    pixel_m = 1.0 / focal_px(65.0, 240)  # per metre of depth
+    for _ in range(50):
+        u, v, d = rng.uniform(10, 310), rng.uniform(10, 230), rng.uniform(0.3, 3.0)
+        cam = np.array([(u + 0.5 - 160) * d * pixel_m, -(v + 0.5 - 120) * d * pixel_m, -d])
+        point = frame.mat @ cam + frame.pos
+        cols, rows, depth = project(frame, point[None])
+        assert abs(cols[0] - u) < 1e-6 and abs(rows[0] - v) < 1e-6 and abs(depth[0] - d) < 1e-9
+        frame.depth[int(rows[0] + 0.5), int(cols[0] + 0.5)] = d
+        back = back_project(frame, np.array([int(rows[0] + 0.5)]), np.array([int(cols[0] + 0.5)]))[0]
+        assert np.linalg.norm(back - point) <= 0.75 * d * pixel_m + 1e-6

@@ -26,6 +26,9 @@ class InventoryConfig:
     height: int = 240
     model: Path = field(default_factory=lambda: DEFAULT_MODEL)
     min_confidence: float = MIN_CONFIDENCE
+    # Classify blobs among the objects known to be in the room only (the procedure's prepared items):
+    # an unusual view of one (a gauze propped on its edge) is not taken for an absent class.
+    known_objects_only: bool = True
 
     def __post_init__(self) -> None:
         if not self.cameras:

@@ -17,7 +17,7 @@ bottom. World frame, m.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -90,11 +90,18 @@ class TableInventory:
         x = np.stack([blob_features(b, self.tables[b.table].yaw) for b in blobs])
         return self.classifier.probabilities(x)
 
-    def detect(self, frames: Sequence[RgbdFrame], robot_mask: RobotMask | None = None) -> list[Detection]:
-        """The objects ``frames`` show on the tables (``robot_mask``: the self-filter's test)."""
+    def detect(
+        self, frames: Sequence[RgbdFrame], robot_mask: RobotMask | None = None,
+        expected: Collection[str] | None = None,
+    ) -> list[Detection]:  # fmt: skip
+        """The objects ``frames`` show on the tables (``robot_mask``: the self-filter's test).
+        ``expected``: the classes known to be in the room (the procedure's prepared items); a blob is
+        then classified among them and background only (None: among all classes)."""
         blobs = find_blobs(frames, tuple(self.tables.values()), robot_mask)
         probs = self.classify(blobs)
         classes = self.classifier.classes
+        if expected is not None:
+            probs[:, [c not in expected and c != BACKGROUND for c in classes]] = 0.0
         best = probs.argmax(axis=1) if len(blobs) else np.zeros(0, int)
         out = []
         for k, name in enumerate(classes):
