@@ -1,4 +1,5 @@
-"""The camera table inventory and memory M_t on real MuJoCo renders of seeded scenes (320 x 240).
+"""The camera table inventory and memory M_t on real MuJoCo renders of seeded scenes (the inventory's
+default cameras and size).
 
 The scene is the deployment's world (kinematic base) with every object class on the sterile table;
 objects and the robot are moved kinematically between renders. Ground truth (MuJoCo's poses) is read

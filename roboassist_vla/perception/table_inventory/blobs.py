@@ -1,14 +1,15 @@
 """Object candidates on table tops from RGB-D frames: depth points above a top, clustered on its plane.
 
-Every frame's pixels whose depth puts them at table-top heights (:mod:`.camera_model`)
-are back-projected to world points; a point is a candidate when it lies over the top
-(:data:`EDGE_MARGIN_M` inside its edges), between :data:`MIN_HEIGHT_M` and :data:`MAX_HEIGHT_M` above
-it, and off the robot (:mod:`.self_filter`, tested per :data:`CELL_M` voxel). The candidates of all
-frames are binned into one height map per table (:data:`CELL_M` cells in the table frame, each cell
-the highest point in it, gaps of one cell closed); a pixel seen from far covers more of the top than a
-cell, so its height is spread over the cells of its footprint (a far camera's sparse points of one
-object stay one blob). Neighbouring cells belong to the same blob unless their heights differ by more
-than :func:`height_step_tolerance` (objects that touch but stand at different heights, a cup beside a
+Every frame's pixels whose depth puts them at table-top heights (:mod:`.camera_model`), thinned
+where a near camera's pixels are much finer than a cell (:data:`FINEST_PIXEL_M`), are back-projected
+to world points; a point is a candidate when it lies over the top (:data:`EDGE_MARGIN_M` inside its
+edges), between :data:`MIN_HEIGHT_M` and :data:`MAX_HEIGHT_M` above it, and off the robot
+(:mod:`.self_filter`, tested per :data:`CELL_M` voxel). The candidates of all frames are binned into
+one height map per table (:data:`CELL_M` cells in the table frame, each cell the highest point in
+it, gaps of one cell closed); a pixel seen from far covers more of the top than a cell, so its
+height is spread over the cells of its footprint (a far camera's sparse points of one object stay
+one blob). Neighbouring cells belong to the same blob unless their heights differ by more than
+:func:`height_step_tolerance` (objects that touch but stand at different heights, a cup beside a
 gauze stack, stay apart). World frame, m.
 """
 
@@ -32,6 +33,9 @@ EDGE_MARGIN_M = 0.005
 CELL_M = 0.01
 MIN_POINTS = 4
 MAX_SPREAD_CELLS = 2  # a pixel's footprint spreads over at most this many cells each side
+# A near camera's pixels finer than this are thinned to every k-th row and column: a 1 cm cell needs
+# no more, and the points (and the cost) grow with the square of the resolution.
+FINEST_PIXEL_M = 0.004
 FRAGMENT_CELLS = 8  # a component this small that touches a bigger one is part of it (a side face)
 RobotMask = Callable[[np.ndarray], np.ndarray]
 
@@ -74,8 +78,13 @@ def candidate_points(
     for k, frame in enumerate(frames):
         z = world_heights(frame)
         rows, cols = np.nonzero((z > lo) & (z < hi))
+        focal = focal_px(frame.fovy_deg, frame.depth.shape[0])
+        if len(rows):
+            stride = int(np.clip(FINEST_PIXEL_M * focal / np.median(frame.depth[rows, cols]), 1, 4))
+            keep = (rows % stride == 0) & (cols % stride == 0)
+            rows, cols = rows[keep], cols[keep]
         pts = back_project(frame, rows, cols)
-        pixel = frame.depth[rows, cols] / focal_px(frame.fovy_deg, frame.depth.shape[0])
+        pixel = frame.depth[rows, cols] / focal
         for table in tables:
             height = pts[:, 2] - table.top_z
             on = (height > MIN_HEIGHT_M) & (height < MAX_HEIGHT_M)

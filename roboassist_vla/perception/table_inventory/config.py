@@ -22,8 +22,10 @@ class InventoryConfig:
     detection needs."""
 
     cameras: tuple[str, ...] = DEFAULT_CAMERAS
-    width: int = 320
-    height: int = 240
+    # The paper's stream size: at 320 x 240 the global camera, 4-5 m from the tables, misses the flat
+    # instrument and the syringe about half the time where it alone sees them.
+    width: int = 640
+    height: int = 480
     model: Path = field(default_factory=lambda: DEFAULT_MODEL)
     min_confidence: float = MIN_CONFIDENCE
     # Classify blobs among the objects known to be in the room only (the procedure's prepared items):
