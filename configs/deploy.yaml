@@ -1,12 +1,12 @@
 # `roboassist deploy --config_path=configs/deploy.yaml`: the deployment's settings (flags override them).
 # The paper's example: disinfection gates the surgical instrument and the gauze; one request-order
-# update swaps them; the walking G1 with scripted skills and privileged perception.
+# update swaps them; the walking G1 with scripted skills and camera perception of the tables.
 procedure: minor_excision
 objects: [surgical_instrument, gauze]
 seed: 0
 method: roboassist          # roboassist | fullreplan | reactive | fsm
 base: walking               # walking | kinematic (tests only)
-perception: privileged
+perception: camera          # camera (table inventory from the head and global frames) | privileged (the ablation)
 monitor: geometric          # L2 during every handover: geometric | learned | cascade (geometric + safety.vlm)
 l2: true
 l2_rate_hz: 10.0

@@ -12,13 +12,39 @@ MISSING = (
     "loses the object within ~0.5 s of the lift (its per-skill env counts the lift itself as success)",
     "learned skills by default: `--skills.source=learned` runs the shipped experts, most of them below "
     "90% in their own envs, so the default is the scripted experts",
-    "perception from frames: s_t (robot place, possession, object sites) and the surgeon's visual events "
-    "are read from the simulation (privileged), not estimated from camera frames",
     "two-hand place and handover (drape, box): the scripted experts need the per-skill env's two-hand "
     "held start; the skill fails with that reason",
     "left-hand manipulation: the scripted experts use the right hand, but the planner may give a task "
     "to the left (it fails at dispatch)",
 )
+
+
+def _channels(r: DeploymentResult) -> list[str]:
+    """Which channels of s_t come from where (the report says what is privileged)."""
+    voice = "- voice: text, as a speech recognizer delivers it"
+    if r.cfg.perception != "camera":
+        return [
+            "- privileged: the world state s_t (robot place, hand contents, object sites, deliveries) and "
+            "the surgeon's visual events come from the simulation's state (`--perception=privileged`, the "
+            "ablation)",
+            voice,
+        ]
+    agree = r.perception_agreement
+    reads = sum(agree.values())
+    ms = sorted(r.perception_update_ms)
+    timing = "no inventory update"
+    if ms:
+        p50, p95 = ms[len(ms) // 2], ms[int(0.95 * (len(ms) - 1))]
+        timing = f"{len(ms)} inventory updates, {p50:.0f} ms median, {p95:.0f} ms p95"
+    return [
+        "- cameras: the object sites (which table or handover slot each object lies on) from the head and "
+        f"global RGB-D frames through the table inventory and memory M_t ({timing}); against the "
+        f"privileged reading over {reads} object reads: "
+        + (", ".join(f"{k} {v}" for k, v in sorted(agree.items())) or "none"),
+        "- privileged: the robot's place (localisation), the hand contents (hand contacts and lift, as "
+        "tactile sensing would give them), deliveries (the env's predicate) and the surgeon's visual events",
+        voice,
+    ]
 
 
 def _fmt_s(x: float | None) -> str:
@@ -108,9 +134,7 @@ def report_markdown(r: DeploymentResult) -> str:
         "",
         "## Channels",
         "",
-        "- privileged: the world state s_t (robot place, hand contents, object sites, deliveries) and the "
-        "surgeon's visual events come from the simulation's state; the voice channel is text, as a speech "
-        "recognizer delivers it",
+        *_channels(r),
         "",
         "## Missing",
         "",

@@ -113,6 +113,10 @@ class DeploymentResult:
     l2_modes: list[tuple[float, str, str]] = field(default_factory=list)  # (time s, mode, reason)
     l2_assessments: int = 0
     l2_not_nominal_ticks: int = 0
+    # Camera perception only: its object sites against the privileged reading (counts per world read:
+    # same / camera_only / privileged_only / different) and its inventory update times (wall ms).
+    perception_agreement: dict[str, int] = field(default_factory=dict)
+    perception_update_ms: list[float] = field(default_factory=list)
 
     @property
     def real_time_factor(self) -> float:
@@ -268,4 +272,6 @@ class Deployment:
             utterances=list(surgeon.utterances), cycles=cycles,
             l2_modes=list(l2.decisions) if l2 else [], l2_assessments=l2.sample.assessments if l2 else 0,
             l2_not_nominal_ticks=l2.sample.not_nominal_ticks if l2 else 0,
+            perception_agreement=dict(getattr(self.perception, "agreement", {})),
+            perception_update_ms=list(getattr(self.perception, "update_ms", [])),
         )  # fmt: skip

@@ -69,7 +69,7 @@ class DeploymentConfig:
     seed: int = 0
     method: str = "roboassist"
     base: WorkflowBase = "walking"
-    perception: str = "privileged"
+    perception: str = "camera"
     # L2's interaction monitor during every handover: geometric (ISO/TS 15066 speed and separation on
     # the privileged state), learned (the CNN on rendered frames) or cascade (geometric + the VLM
     # endpoint of safety.vlm as a veto).

@@ -127,10 +127,10 @@ def test_an_unknown_camera_is_a_one_line_value_error_naming_it(scene):
         InventoryConfig(min_confidence=2.0)
 
 
-def test_camera_perception_is_a_deployment_choice_and_privileged_stays_the_default():
+def test_camera_perception_is_the_deployment_default_and_privileged_the_ablation():
     assert set(PERCEPTION) == set(PERCEPTION_SOURCES) >= {"privileged", "camera"}
-    assert DeploymentConfig().perception == "privileged"
-    assert DeploymentConfig(perception="camera").perception == "camera"
+    assert DeploymentConfig().perception == "camera"
+    assert DeploymentConfig(perception="privileged").perception == "privileged"
 
 
 # --------------------------------------------------------------------- memory rules (no rendering)

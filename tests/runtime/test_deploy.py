@@ -86,7 +86,14 @@ def test_a_latched_l3_stops_all_motion_until_the_operator_resets(tmp_path):
     (e^F): the skill fails, arms and base stay still while latched, and only the operator's reset lets
     the agent dispatch again (the cup untouched, it starts the grasp over)."""
     cfg = _cfg(tmp_path, operator_reset_s=(5.0,))
-    trace: dict[str, list] = {"latched": [], "arm_speed": [], "base": [], "pushed": [], "targets": []}
+    trace: dict[str, list] = {
+        "latched": [],
+        "arm_speed": [],
+        "base": [],
+        "pushed": [],
+        "targets": [],
+        "station_ticks": [],
+    }
     deployment: Deployment | None = None
 
     def push(dep: Deployment) -> None:
@@ -94,8 +101,10 @@ def test_a_latched_l3_stops_all_motion_until_the_operator_resets(tmp_path):
         elbow = env.model.body("right_elbow_link").id
         skill = dep.executor.skill
         acting = skill is not None and getattr(skill, "phase", "") == "station"
-        # Upward, so that the posture held from the latching tick keeps the hand off the table.
-        pushing = acting and not trace["pushed"] and env.time > 0.5
+        trace["station_ticks"] += [env.time] if acting else []
+        # Upward, so that the posture held from the latching tick keeps the hand off the table; a few
+        # ticks into the step to the station (the perception decides when the grasp is dispatched).
+        pushing = acting and not trace["pushed"] and len(trace["station_ticks"]) >= 5
         trace["pushed"] += [env.time] if pushing else []
         env.data.xfrc_applied[elbow, :3] = (0.0, 0.0, 400.0) if pushing else 0.0
         arm = [env.model.joint(j).dofadr[0] for j in env.layout.arm_joints()]
