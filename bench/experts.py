@@ -1,12 +1,15 @@
 """Scripted-expert benchmark: success rate of the per-object grasp expert in ``GraspEnv``.
 
-Run: ``.venv/bin/python bench/experts.py [--episodes 50] [--classes bottle,syringe] [--workers 2]``
+Run: ``.venv/bin/python bench/experts.py [--episodes 50] [--classes bottle,syringe] [--workers 2]
+[--hold_s 1.5]``
 (CPU only, state observations, no rendering; ~1-2 min per class and core at 50 episodes).
 
 Per object class: successes over seeded episodes (seeds 0..N-1) with the 95% Wilson interval, mean
 episode length in control steps (30 fps; a successful episode ends at success, a failed one runs the
 task's 240 steps), wall ms per control step (physics + IK + expert), and for the failures the phase
-the expert had reached and the highest lift (m), which tell approach / grasp / lift failures apart.
+the expert had reached and the highest lift (m), which tell approach / grasp / lift failures apart;
+and how many objects are still held ``--hold_s`` after the success (the env's predicate is met at the
+lift itself; a skill that carries the object needs it to stay in the hand).
 """
 
 from __future__ import annotations
@@ -27,19 +30,21 @@ from roboassist_vla.eval.statistics import wilson_interval
 from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
 
 
-def _run_chunk(args: tuple[str, list[int]]) -> list[EpisodeResult]:
-    name, seeds = args
+def _run_chunk(args: tuple[str, list[int], int]) -> list[EpisodeResult]:
+    name, seeds, hold_steps = args
     env = GraspEnv(name, obs_type="state")
     expert = grasp_expert(env)
     try:
-        return [run_episode(env, expert, s, EPISODE_STEPS["grasp"]) for s in seeds]
+        return [run_episode(env, expert, s, EPISODE_STEPS["grasp"], hold_steps) for s in seeds]
     finally:
         env.close()
 
 
-def bench_class(name: str, episodes: int, pool: ProcessPoolExecutor, workers: int) -> list[EpisodeResult]:
+def bench_class(
+    name: str, episodes: int, pool: ProcessPoolExecutor, workers: int, hold_steps: int
+) -> list[EpisodeResult]:
     seeds = list(range(episodes))
-    chunks = [(name, seeds[i::workers]) for i in range(workers) if seeds[i::workers]]
+    chunks = [(name, seeds[i::workers], hold_steps) for i in range(workers) if seeds[i::workers]]
     results = [r for chunk in pool.map(_run_chunk, chunks) for r in chunk]
     return sorted(results, key=lambda r: r.seed)
 
@@ -53,9 +58,11 @@ def report(name: str, results: list[EpisodeResult], wall: float) -> str:
     where = Counter(r.phase for r in failures)
     lifted = sum(r.max_lift > 0.01 for r in failures)
     fail = ", ".join(f"{p}: {n}" for p, n in where.most_common()) or "-"
+    checked = [r for r in results if r.held is not None]
+    held = f"  still held later {sum(r.held for r in checked)}/{len(results)}" if checked else ""
     return (
         f"{name:20s} {ok:3d}/{len(results):<3d} {ci!s:28s} len {steps:6.1f}  {ms:5.1f} ms/step  "
-        f"wall {wall:5.1f} s  failures end in [{fail}], {lifted} lifted > 1 cm"
+        f"wall {wall:5.1f} s  failures end in [{fail}], {lifted} lifted > 1 cm{held}"
     )
 
 
@@ -64,7 +71,12 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=50)
     parser.add_argument("--classes", default=",".join(OBJECT_CLASS_NAMES))
     parser.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
+    hold_help = "after success, run on this long (s) and count the objects still held"
+    parser.add_argument("--hold_s", type=float, default=1.5, help=hold_help)
     args = parser.parse_args()
+    if args.hold_s < 0:
+        parser.error(f"--hold_s={args.hold_s} must be >= 0")
+    hold_steps = round(args.hold_s * 30)  # the envs' control rate (30 Hz)
     names = [c.strip() for c in args.classes.split(",") if c.strip()]
     print(f"grasp expert, {args.episodes} seeded episodes per class, {args.workers} worker(s), "
           f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, {_load()}")  # fmt: skip
@@ -72,7 +84,7 @@ def main() -> None:
     with ProcessPoolExecutor(args.workers) as pool:
         for name in names:
             start = time.perf_counter()
-            results = bench_class(name, args.episodes, pool, args.workers)
+            results = bench_class(name, args.episodes, pool, args.workers, hold_steps)
             print(report(name, results, time.perf_counter() - start), flush=True)
     print(f"done, {_load()}")
 

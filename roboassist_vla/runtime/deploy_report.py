@@ -8,8 +8,8 @@ from roboassist_vla.runtime.deployment import DeploymentResult
 
 # What this runtime does not do yet; printed in every report so that no reader mistakes it for done.
 MISSING = (
-    "grasps that hold while carried: the scripted claw pinch of the surgical instrument and the syringe "
-    "loses the object within ~0.5 s of the lift (its per-skill env counts the lift itself as success)",
+    "grasps that hold while carried: the scripted flat claw of the surgical instrument (about half of its "
+    "turns) loses it within ~0.5 s of the lift (its per-skill env counts the lift itself as success)",
     "learned skills by default: `--skills.source=learned` runs the shipped experts, most of them below "
     "90% in their own envs, so the default is the scripted experts",
     "two-hand place and handover (drape, box): the scripted experts need the per-skill env's two-hand "

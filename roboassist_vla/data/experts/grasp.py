@@ -78,6 +78,9 @@ class GraspStyle:
         squeeze: while closing, the palm moves this far from the grasp point (grasp frame, m): pressing
             the object against the closing fingers.
         lift: how far to lift, m.
+        hold_closure: the fraction of the closing motion (preshape -> closed) kept once the object is
+            lifted (``lift`` and ``hold``): a pinch closed all the way squeezes a thin object out of
+            the fingertips within ~0.5 s of the lift.
         jitter: max grasp-point noise per grasp-frame axis, m (a pinch from the table has little
             height to spare).
     """
@@ -98,6 +101,7 @@ class GraspStyle:
     alternate: GraspStyle | None = None
     squeeze: tuple[float, float, float] = (0.0, 0.0, 0.0)
     lift: float = 0.12
+    hold_closure: float = 1.0
     jitter: tuple[float, float, float] = (0.004, 0.004, 0.004)
 
 
@@ -144,8 +148,16 @@ _CLAW_REACH = (math.radians(-35.0), math.radians(50.0))
 # stops the tipping out of the grasp that made most claw failures (instrument 5/12 -> 9/12 on claw seeds
 # 0-24, syringe 23/25 claw).
 # yaw_center: about the middle of the lateral pinch's reach.
+#
+# Held after the lift (GraspEnv counts the lift itself as success; the object still held 1.5 s later,
+# seeds 0-11): closed all the way, the contacts sit at the friction cone's edge and the object slides
+# out (syringe claw 2/6, syringe lateral 0/6, instrument lateral 2/8); with the thumb's flex (lateral)
+# or the fingers' curl (syringe claw) eased to 70% of the closing motion once lifted: 5/6, 5/6, 6/6
+# (bench/experts.py, seeds 0-49: syringe 22 -> 43/50, instrument 8 -> 25/50 still held). The
+# instrument's flat claw lets go either way (0/6; eased, it does not lift), see the [K] issue.
+_HOLD_EASED = 0.7
 _SYRINGE_LATERAL = GraspStyle("top", (-0.04, -0.029, 0.031), _TOP_PRE, _LATERAL, preshape=_LATERAL_PRE,
-                              follow_yaw=True, yaw_center=0.2, squeeze=_PRESS_DOWN,
+                              follow_yaw=True, yaw_center=0.2, squeeze=_PRESS_DOWN, hold_closure=_HOLD_EASED,
                               jitter=_FLAT_JITTER)  # fmt: skip
 _INSTRUMENT_LATERAL = replace(_SYRINGE_LATERAL, offset=(-0.04, -0.029, 0.030), roll=0.15)
 # Cup (bench/experts.py, 50 seeds): wrapped 1.5 cm above its origin (5.5 cm above the table) 42-43/50: 3
@@ -165,7 +177,7 @@ GRASP_STYLES: dict[str, GraspStyle] = {
     "syringe": GraspStyle("top", (-0.042, -0.018, 0.0225), _TOP_PRE, _PINCH, preshape=_CLAW_PRE,
                           center=(-0.015, 0.0, 0.0), follow_yaw=True, palm_yaw=math.pi / 2, yaw_center=-0.26,
                           reach=_CLAW_REACH, alternate=_SYRINGE_LATERAL, squeeze=_PRESS_DOWN,
-                          jitter=_FLAT_JITTER),
+                          hold_closure=_HOLD_EASED, jitter=_FLAT_JITTER),
     "gauze": GraspStyle("top", (-0.015, -0.012, 0.035), _TOP_PRE, _PINCH, follow_yaw=True,
                         yaw_period=math.pi / 2),
 }  # fmt: skip
@@ -308,6 +320,8 @@ class GraspExpert(ArmScriptExpert):
         self.steps_in_phase += 1
         if self.phase == "close":
             self._closure = min(1.0, self.steps_in_phase / self._close_steps)
+        elif self.phase in ("lift", "hold"):
+            self._closure = self.episode_style.hold_closure
         result = self.arm.step(self._commanded_qpos()) if self.arm.goals else None
         if result is not None and result.joint_targets:
             arm = np.array([result.joint_targets[j] for j in self._arm_joints])
@@ -349,10 +363,17 @@ class EpisodeResult:
     ms_per_step: float
     phase: str
     max_lift: float  # m
+    #: With ``hold_steps``: the grasp predicate still met that many control steps after success
+    #: (``None``: not checked, or no success to hold).
+    held: bool | None = None
 
 
-def run_episode(env: GraspEnv, expert: GraspExpert, seed: int, max_steps: int = 240) -> EpisodeResult:
-    """Reset ``env`` and ``expert`` with ``seed`` and run until success or ``max_steps``."""
+def run_episode(
+    env: GraspEnv, expert: GraspExpert, seed: int, max_steps: int = 240, hold_steps: int = 0
+) -> EpisodeResult:
+    """Reset ``env`` and ``expert`` with ``seed`` and run until success or ``max_steps``; with
+    ``hold_steps``, then on for that many control steps and check that the object is still held (the
+    env's success is met at the lift itself, a carried object must stay in the hand)."""
     obs, info = env.reset(seed=seed)
     expert.reset(seed)
     success, steps, max_lift = False, 0, -1.0
@@ -364,4 +385,9 @@ def run_episode(env: GraspEnv, expert: GraspExpert, seed: int, max_steps: int = 
         if truncated:
             break
     ms = 1000.0 * (time.perf_counter() - start) / max(steps, 1)
-    return EpisodeResult(seed, bool(success), steps, ms, expert.phase, max_lift)
+    held = None
+    if success and hold_steps:
+        for _ in range(hold_steps):
+            obs, _, _, _, info = env.step(expert.act(obs, info))
+        held = bool(info["check"]["success"])
+    return EpisodeResult(seed, bool(success), steps, ms, expert.phase, max_lift, held)
