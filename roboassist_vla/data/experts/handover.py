@@ -99,6 +99,14 @@ class HandoverExpert(HeldObjectExpert):
     # The approach's time limit (control steps): from the carry pose the palm-up arm rises ~0.35 m to
     # the standoff, ~1.4 s at the nominal 0.25 m/s, up to 1.8 s at the slowest seeded speed.
     APPROACH_STEPS = 90
+    # An object lying on the open palm more than RISE_BELOW (m) below its standoff first goes to the
+    # standoff's horizontal position at its own height, then straight up: the flat fingers reach ~0.1 m
+    # past the object toward the surgeon, and rising on the diagonal from the low carry pose (the arm
+    # holds back there until the palm is offered) hooks them under the surgeon's curled fingertips
+    # (measured: 2/18 palm-start handovers delivered that way, L3 off, e^F latches with L3 on). Once
+    # within RISE_ALIGN (m) of it horizontally the object goes to the standoff itself.
+    RISE_BELOW = 0.03
+    RISE_ALIGN = 0.02
     STALL_STEPS = 5  # control steps over which a palm that moved less than STALL_MOVE (m) has stalled
     STALL_MOVE = 0.002
 
@@ -211,7 +219,7 @@ class HandoverExpert(HeldObjectExpert):
             self._set_lying_goal(info)
         elif self.phase in ("approach", "wait"):
             wait = self.standoff_palm() + self.toward_robot() * self.WAIT_DISTANCE
-            self.move_object_to(info, self._object_point(wait, self.WAIT_CLEARANCE))
+            self.move_object_to(info, self._rise_first(info, self._object_point(wait, self.WAIT_CLEARANCE)))
         elif self.phase == "over":
             self.move_object_to(info, self._object_point(self.receiving_point(), self.OVER_CLEARANCE))
         elif self.phase == "present":
@@ -224,6 +232,16 @@ class HandoverExpert(HeldObjectExpert):
             if self.lying:  # the palm is over the object: straight up off it
                 away = -self.palm_normal() * self.timing.retract + np.array([0.0, 0.0, self.timing.lift])
             self.move_palm_by(away + self.toward_robot() * self.BACK_OUT)
+
+    def _rise_first(self, info: dict[str, Any], goal: np.ndarray) -> np.ndarray:
+        """``goal`` (robot frame, m), or, while the object is more than :attr:`RISE_BELOW` below it and
+        more than :attr:`RISE_ALIGN` off it horizontally, the point of ``goal``'s vertical at the
+        object's own height (see the constants)."""
+        now = self.object_pose(info).translation()
+        off = float(np.linalg.norm(goal[:2] - now[:2]))
+        if goal[2] - now[2] > self.RISE_BELOW and off > self.RISE_ALIGN:
+            return np.array([goal[0], goal[1], now[2]])
+        return goal
 
     def _set_lying_goal(self, info: dict[str, Any]) -> None:
         if self._lying_rotation is None:
