@@ -231,7 +231,12 @@ class HandoverExpert(HeldObjectExpert):
             away = self.retract_shift(info)
             if self.lying:  # the palm is over the object: straight up off it
                 away = -self.palm_normal() * self.timing.retract + np.array([0.0, 0.0, self.timing.lift])
-            self.move_palm_by(away + self.toward_robot() * self.BACK_OUT)
+            shift = away + self.toward_robot() * self.BACK_OUT
+            if self.grasped:
+                self.move_palm_by(shift)
+            else:  # the tipped palm backs off as it is: rolling back to palm-up on the way (at the slow
+                # tip speed, long after the translation) swept the little finger down onto the object
+                self._aim_palm(self.palm().translation() + shift, self.palm().rotation())
 
     def _rise_first(self, info: dict[str, Any], goal: np.ndarray) -> np.ndarray:
         """``goal`` (robot frame, m), or, while the object is more than :attr:`RISE_BELOW` below it and
