@@ -27,11 +27,14 @@ def test_a_palm_that_is_never_offered_is_never_approached():
         expert = HandoverExpert(env)
         obs, info = env.reset(seed=0)
         expert.reset(0)
+        start = expert.palm().translation()
         for _ in range(120):  # 4 s, twice the surgeon's usual turn and reach
             obs, _, _, _, info = env.step(expert.act(obs, info))
             assert expert.phase in ("approach", "wait") and not expert.tracker.offered
             assert expert._opening == 0.0 and not info["check"]["released"]
-        assert expert.phase == "wait"  # it reached its standoff and waits there
+        # It holds back in the carry pose until a palm is first offered (no standoff to go to yet).
+        assert expert.phase == "approach" and expert.holding_back
+        assert float(np.linalg.norm(expert.palm().translation() - start)) < 0.02
     finally:
         env.close()
 
