@@ -13,7 +13,9 @@ Phases (on :class:`~roboassist_vla.data.experts.held_object.HeldObjectExpert`):
 
 1. ``approach``: the object to a standoff point on the corridor's axis, :attr:`HandoverExpert.WAIT_DISTANCE`
    short of the palm on the robot's side, above palm height (the palm's live pose once offered, else
-   where it was last offered, else the zone's centre, where it will be).
+   where it was last offered, else the zone's centre, where it will be); held back in the carry pose
+   until the palm is first offered; an object on the open palm first goes to below the standoff, then
+   straight up (:attr:`HandoverExpert.RISE_BELOW`).
 2. ``wait``: there, until the palm is offered, plus a seeded dwell.
 3. ``over``: along the corridor to above the live palm, at the waiting height (clear of the curled
    fingertips at the palm's end: a horizontal sweep into the hand knocks an upright object over).
@@ -22,7 +24,8 @@ Phases (on :class:`~roboassist_vla.data.experts.held_object.HeldObjectExpert`):
    open palm to just above the surgeon's palm.
 5. ``release``: the grasp opens, or the palm tips the object onto the surgeon's palm; only while the
    palm is offered (the opening, or the tip, holds where it is otherwise).
-6. ``retract``: the hand backs off the object, up and back out along the corridor; then ``done``.
+6. ``retract``: the hand backs off the object, up and back out along the corridor (a tipped palm as it
+   is); then ``done``.
 
 Going back: a palm withdrawn during ``over`` or ``present`` sends the expert back to ``wait`` (the
 standoff); in ``present``, an object that has been moved off the palm's vertical (an avoidance
