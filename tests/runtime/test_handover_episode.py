@@ -24,8 +24,10 @@ K = HandoverConfig().resume_after_safe
 
 @pytest.fixture(scope="module")
 def episode(tmp_path_factory):
+    # 6 s: the expert holds back until the palm is offered (~2.5 s), rises to its standoff and waits
+    # there from ~4 s (the flinch is due then); with 4 s it never reached the wait.
     cfg = HandoverEpisodeConfig(
-        monitor="geometric", timeout_s=4.0, render=RenderConfig(width=48, height=36), log_every_ticks=10
+        monitor="geometric", timeout_s=6.0, render=RenderConfig(width=48, height=36), log_every_ticks=10
     )
     rrd = tmp_path_factory.mktemp("handover") / "handover.rrd"
     with RolloutLogger(rrd_path=rrd, cameras=cfg.cameras) as log:
