@@ -13,7 +13,9 @@ Phases (on :class:`~roboassist_vla.data.experts.held_object.HeldObjectExpert`):
 
 1. ``approach``: the object to a standoff point on the corridor's axis, :attr:`HandoverExpert.WAIT_DISTANCE`
    short of the palm on the robot's side, above palm height (the palm's live pose once offered, else
-   where it was last offered, else the zone's centre, where it will be).
+   where it was last offered, else the zone's centre, where it will be); held back in the carry pose
+   until the palm is first offered; an object on the open palm first goes to below the standoff, then
+   straight up (:attr:`HandoverExpert.RISE_BELOW`).
 2. ``wait``: there, until the palm is offered, plus a seeded dwell.
 3. ``over``: along the corridor to above the live palm, at the waiting height (clear of the curled
    fingertips at the palm's end: a horizontal sweep into the hand knocks an upright object over).
@@ -22,7 +24,8 @@ Phases (on :class:`~roboassist_vla.data.experts.held_object.HeldObjectExpert`):
    open palm to just above the surgeon's palm.
 5. ``release``: the grasp opens, or the palm tips the object onto the surgeon's palm; only while the
    palm is offered (the opening, or the tip, holds where it is otherwise).
-6. ``retract``: the hand backs off the object, up and back out along the corridor; then ``done``.
+6. ``retract``: the hand backs off the object, up and back out along the corridor (a tipped palm as it
+   is); then ``done``.
 
 Going back: a palm withdrawn during ``over`` or ``present`` sends the expert back to ``wait`` (the
 standoff); in ``present``, an object that has been moved off the palm's vertical (an avoidance
@@ -96,6 +99,17 @@ class HandoverExpert(HeldObjectExpert):
     LYING_PRESENT_HEIGHT = 0.008  # m between a lying object and the palm where the grasp opens
     # In ``present``, an object this far (m, horizontally) off the point above the palm goes back to ``over``.
     REAPPROACH_OFFSET = 0.03
+    # The approach's time limit (control steps): from the carry pose the palm-up arm rises ~0.35 m to
+    # the standoff, ~1.4 s at the nominal 0.25 m/s, up to 1.8 s at the slowest seeded speed.
+    APPROACH_STEPS = 90
+    # An object lying on the open palm more than RISE_BELOW (m) below its standoff first goes to the
+    # standoff's horizontal position at its own height, then straight up: the flat fingers reach ~0.1 m
+    # past the object toward the surgeon, and rising on the diagonal from the low carry pose (the arm
+    # holds back there until the palm is offered) hooks them under the surgeon's curled fingertips
+    # (measured: 2/18 palm-start handovers delivered that way, L3 off, e^F latches with L3 on). Once
+    # within RISE_ALIGN (m) of it horizontally the object goes to the standoff itself.
+    RISE_BELOW = 0.03
+    RISE_ALIGN = 0.02
     STALL_STEPS = 5  # control steps over which a palm that moved less than STALL_MOVE (m) has stalled
     STALL_MOVE = 0.002
 
@@ -195,12 +209,20 @@ class HandoverExpert(HeldObjectExpert):
         return self.env.surgeon.hand_contact(self.env.data, geoms)
 
     # ------------------------------------------------------------------------------------ control
+    @property
+    def holding_back(self) -> bool:
+        """Until the palm has first been offered, the approach keeps the arm where it is: moving toward
+        a hand that is still being held out brings the robot inside its protective separation."""
+        return self.phase == "approach" and self.tracker.last_offered is None
+
     def _set_goal(self, info: dict[str, Any]) -> None:
+        if self.holding_back:
+            return
         if self.lying and self.phase in self.TRACKING:
             self._set_lying_goal(info)
         elif self.phase in ("approach", "wait"):
             wait = self.standoff_palm() + self.toward_robot() * self.WAIT_DISTANCE
-            self.move_object_to(info, self._object_point(wait, self.WAIT_CLEARANCE))
+            self.move_object_to(info, self._rise_first(info, self._object_point(wait, self.WAIT_CLEARANCE)))
         elif self.phase == "over":
             self.move_object_to(info, self._object_point(self.receiving_point(), self.OVER_CLEARANCE))
         elif self.phase == "present":
@@ -212,7 +234,22 @@ class HandoverExpert(HeldObjectExpert):
             away = self.retract_shift(info)
             if self.lying:  # the palm is over the object: straight up off it
                 away = -self.palm_normal() * self.timing.retract + np.array([0.0, 0.0, self.timing.lift])
-            self.move_palm_by(away + self.toward_robot() * self.BACK_OUT)
+            shift = away + self.toward_robot() * self.BACK_OUT
+            if self.grasped:
+                self.move_palm_by(shift)
+            else:  # the tipped palm backs off as it is: rolling back to palm-up on the way (at the slow
+                # tip speed, long after the translation) swept the little finger down onto the object
+                self._aim_palm(self.palm().translation() + shift, self.palm().rotation())
+
+    def _rise_first(self, info: dict[str, Any], goal: np.ndarray) -> np.ndarray:
+        """``goal`` (robot frame, m), or, while the object is more than :attr:`RISE_BELOW` below it and
+        more than :attr:`RISE_ALIGN` off it horizontally, the point of ``goal``'s vertical at the
+        object's own height (see the constants)."""
+        now = self.object_pose(info).translation()
+        off = float(np.linalg.norm(goal[:2] - now[:2]))
+        if goal[2] - now[2] > self.RISE_BELOW and off > self.RISE_ALIGN:
+            return np.array([goal[0], goal[1], now[2]])
+        return goal
 
     def _set_lying_goal(self, info: dict[str, Any]) -> None:
         if self._lying_rotation is None:
@@ -240,6 +277,10 @@ class HandoverExpert(HeldObjectExpert):
         n = self.steps_in_phase
         if not self.grasped and self.phase in ("over", "present") and self._stalled():
             return True  # the palm-up arm is at its reach: waiting longer only costs episode time
+        if self.holding_back:
+            return False
+        if self.phase == "approach" and not reached:
+            return n >= self.APPROACH_STEPS
         if self.phase == "wait":
             return self.tracker.offered and n >= self._dwell + self._wait_extra
         if self.phase == "present" and self.grasped and self.surgeon_touches():
@@ -281,6 +322,8 @@ class HandoverExpert(HeldObjectExpert):
         self.read_palm()
         if not self.done:
             self._go_back(info)
+        if self.holding_back:
+            self.steps_in_phase = 0  # the approach's time limit runs from when it starts to move
         if self.phase in self.TRACKING:
             self._goal_set = False  # re-aim at the live palm this step
         if self.phase == self.release_phase and not self.tracker.offered and self._last_arm is not None:
