@@ -13,4 +13,4 @@ defaults:
 datasets:
   - {skill: grasp, object: bottle, episodes: 2, seed: 0}
   - {skill: place, object: gauze, episodes: 2, seed: 0}
-  - {skill: handover, object: gauze, episodes: 2, seed: 0}
+  - {skill: handover, object: gauze, episodes: 2, seed: 0, max_steps: 100}  # the expert holds back until the palm is offered (~2.2 s)
