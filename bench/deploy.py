@@ -8,14 +8,20 @@ the configured procedure (default: the paper's example, instrument + gauze, one 
 Per source: full-procedure success by the paper's definition with the 95% Wilson interval; simulated
 time per completed delivery; real-time factor (simulated / wall seconds, all runs); the agent's
 replanning latency per request update (wall clock, accept -> revised queue committed), median and p95;
-how the failures ended (their first failure line).
+how the failures ended (their first failure line); per skill, how many runs completed and the most
+common failure details (their words before the first number). One JSON row per run (seed, source,
+outcome, deliveries, timings, the skill timeline) goes to ``--rows`` so that any number can be
+recomputed.
 """
 
 from __future__ import annotations
 
+import json
+import re
 import time
 from collections import Counter
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import draccus
 import numpy as np
@@ -31,17 +37,32 @@ class DeployBenchConfig:
     n: int = 20
     first_seed: int = 0
     sources: tuple[str, ...] = ("scripted",)
+    rows: Path = Path("outputs/bench/deploy.jsonl")
     deploy: DeploymentConfig = field(
         default_factory=lambda: DeploymentConfig(rerun=RerunConfig(enabled=False))
     )
 
 
+def row(source: str, r: DeploymentResult) -> dict:
+    """One run as a JSON row."""
+    return {
+        "seed": r.cfg.seed, "source": source, "success": r.success, "failure": r.failure,
+        "deliveries": [[o, m, t] for o, m, t in r.deliveries], "sim_s": r.sim_time_s, "wall_s": r.wall_time_s,
+        "update_latency_s": [u.latency_s for u in r.updates],
+        "skills": [[k.skill, k.start, k.end, k.status, k.detail] for k in r.timeline],
+        "perception_agreement": r.perception_agreement,
+    }  # fmt: skip
+
+
 def run_source(cfg: DeployBenchConfig, source: str) -> list[DeploymentResult]:
     results = []
+    cfg.rows.parent.mkdir(parents=True, exist_ok=True)
     for seed in range(cfg.first_seed, cfg.first_seed + cfg.n):
         dcfg = replace(cfg.deploy, seed=seed, skills=replace(cfg.deploy.skills, source=source))
         r = Deployment(dcfg).run()
         results.append(r)
+        with cfg.rows.open("a") as f:
+            f.write(json.dumps(row(source, r)) + "\n")
         done = ", ".join(f"{o} {t:.0f} s" for o, _, t in r.deliveries) or "none"
         outcome = "SUCCESS" if r.success else f"FAILURE ({r.failure})"
         print(f"{source:10s} seed {seed:3d} {outcome}; deliveries {done}; sim {r.sim_time_s:.0f} s, "
@@ -61,8 +82,31 @@ def summary(source: str, results: list[DeploymentResult]) -> str:
         f"{source}: success {ok}/{len(results)} {wilson_interval(ok, len(results))}; sim time per delivery "
         f"{np.mean(per_delivery) if per_delivery else float('nan'):.1f} s (runs with deliveries); "
         f"real-time factor {sim / wall:.2f}; agent update latency median {p50:.2f} ms, p95 {p95:.2f} ms "
-        f"(n={len(latency)}); failures {dict(why) or '-'}"
+        f"(n={len(latency)}); failures {dict(why) or '-'}\n" + skill_breakdown(results)
     )
+
+
+def skill_breakdown(results: list[DeploymentResult]) -> str:
+    """Per skill: completed / finished over all runs, and the three most common failure details."""
+    done: Counter[str] = Counter()
+    finished: Counter[str] = Counter()
+    details: dict[str, Counter[str]] = {}
+    for r in results:
+        for k in r.timeline:
+            skill = k.skill
+            finished[skill] += 1
+            if k.status == "completed":
+                done[skill] += 1
+            else:
+                kind = re.split(r"[-0-9(]", k.detail, maxsplit=1)[0].strip()
+                details.setdefault(skill, Counter())[kind] += 1
+    lines = []
+    for skill in sorted(finished):
+        common = "; ".join(f"{n}x {d}" for d, n in details.get(skill, Counter()).most_common(3))
+        lines.append(
+            f"  {skill}: {done[skill]}/{finished[skill]} completed" + (f" ({common})" if common else "")
+        )
+    return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> None:

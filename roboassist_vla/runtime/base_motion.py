@@ -32,9 +32,11 @@ WORK_STATION = NavigationConfig(
 )  # fmt: skip
 # The walking base cannot stop inside 1.2 cm: each corrective step moves it 3-5 cm and it coasts on
 # after the command stops, so with that tolerance it steps back and forth about the station until the
-# time limit. It stops inside 1 cm and holds while within 2 cm.
+# time limit. It stops inside 1 cm and holds while within 2 cm. The speed floor: on the default
+# 0.05 m/s the policy shifts its weight without stepping (as at the handover station); deployment
+# seeds 100-105 (bench/deploy.py): gauze stations not reached 13/18 -> 3/18, instrument 1/6 -> 2/6.
 WALKING_WORK_STATION = replace(WORK_STATION, position_tolerance=0.02, heading_tolerance=math.radians(3.0),
-                               stop_band=0.5)  # fmt: skip
+                               stop_band=0.5, min_speed=0.12)  # fmt: skip
 # The handover's station: its expert aims at the surgeon's live palm from wherever the base stands, and
 # the step in from the staging pose is slowed most by L1 (α ≈ 0.45 at the station): the policy does
 # not walk on the ~0.04 m/s that a floor of 0.05-0.08 m/s leaves after L1's scaling (the base stood
