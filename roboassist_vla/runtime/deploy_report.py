@@ -14,8 +14,8 @@ MISSING = (
     "90% in their own envs, so the default is the scripted experts",
     "two-hand place and handover (drape, box): the scripted experts need the per-skill env's two-hand "
     "held start; the skill fails with that reason",
-    "left-hand manipulation: the scripted experts use the right hand, but the planner may give a task "
-    "to the left (it fails at dispatch)",
+    "left-hand manipulation: the experts use the right hand (the planner is given only that hand); "
+    "placing a held object back on the sterile table to free the hand is not a skill yet",
 )
 
 

@@ -69,6 +69,9 @@ class SkillContext:
 
     def slot(self, site: str) -> OrientedBox:
         """The target area of a handover-table slot site (``handover_table/slot_k``)."""
+        if site not in HANDOVER_SLOTS:
+            # The planner's one-hand stow (put a held object back on the sterile table) reaches this.
+            raise ValueError(f"place on {site!r}: the place skill puts objects on {list(HANDOVER_SLOTS)}")
         return slot_area(self.tables()[HANDOVER_TABLE], HANDOVER_SLOTS.index(site))
 
     def steps(self, seconds: float) -> int:
