@@ -30,10 +30,11 @@ from roboassist_vla.eval.statistics import wilson_interval
 from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
 
 
-def _run_chunk(args: tuple[str, list[int], int]) -> list[EpisodeResult]:
-    name, seeds, hold_steps = args
+def _run_chunk(args: tuple[str, list[int], float]) -> list[EpisodeResult]:
+    name, seeds, hold_s = args
     env = GraspEnv(name, obs_type="state")
     expert = grasp_expert(env)
+    hold_steps = round(hold_s / env.control_dt)
     try:
         return [run_episode(env, expert, s, EPISODE_STEPS["grasp"], hold_steps) for s in seeds]
     finally:
@@ -41,10 +42,10 @@ def _run_chunk(args: tuple[str, list[int], int]) -> list[EpisodeResult]:
 
 
 def bench_class(
-    name: str, episodes: int, pool: ProcessPoolExecutor, workers: int, hold_steps: int
+    name: str, episodes: int, pool: ProcessPoolExecutor, workers: int, hold_s: float
 ) -> list[EpisodeResult]:
     seeds = list(range(episodes))
-    chunks = [(name, seeds[i::workers], hold_steps) for i in range(workers) if seeds[i::workers]]
+    chunks = [(name, seeds[i::workers], hold_s) for i in range(workers) if seeds[i::workers]]
     results = [r for chunk in pool.map(_run_chunk, chunks) for r in chunk]
     return sorted(results, key=lambda r: r.seed)
 
@@ -76,7 +77,6 @@ def main() -> None:
     args = parser.parse_args()
     if args.hold_s < 0:
         parser.error(f"--hold_s={args.hold_s} must be >= 0")
-    hold_steps = round(args.hold_s * 30)  # the envs' control rate (30 Hz)
     names = [c.strip() for c in args.classes.split(",") if c.strip()]
     print(f"grasp expert, {args.episodes} seeded episodes per class, {args.workers} worker(s), "
           f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, {_load()}")  # fmt: skip
@@ -84,7 +84,7 @@ def main() -> None:
     with ProcessPoolExecutor(args.workers) as pool:
         for name in names:
             start = time.perf_counter()
-            results = bench_class(name, args.episodes, pool, args.workers, hold_steps)
+            results = bench_class(name, args.episodes, pool, args.workers, args.hold_s)
             print(report(name, results, time.perf_counter() - start), flush=True)
     print(f"done, {_load()}")
 

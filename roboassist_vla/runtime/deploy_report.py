@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from collections import Counter
 
+import numpy as np
+
 from roboassist_vla.runtime.deployment import DeploymentResult
 
 # What this runtime does not do yet; printed in every report so that no reader mistakes it for done.
@@ -31,10 +33,10 @@ def _channels(r: DeploymentResult) -> list[str]:
         ]
     agree = r.perception_agreement
     reads = sum(agree.values())
-    ms = sorted(r.perception_update_ms)
+    ms = r.perception_update_ms
     timing = "no inventory update"
     if ms:
-        p50, p95 = ms[len(ms) // 2], ms[int(0.95 * (len(ms) - 1))]
+        p50, p95 = np.percentile(ms, [50, 95])
         timing = f"{len(ms)} inventory updates, {p50:.0f} ms median, {p95:.0f} ms p95"
     return [
         "- cameras: the object sites (which table or handover slot each object lies on) from the head and "
