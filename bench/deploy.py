@@ -56,7 +56,6 @@ def row(source: str, r: DeploymentResult) -> dict:
 
 def run_source(cfg: DeployBenchConfig, source: str) -> list[DeploymentResult]:
     results = []
-    cfg.rows.parent.mkdir(parents=True, exist_ok=True)
     for seed in range(cfg.first_seed, cfg.first_seed + cfg.n):
         dcfg = replace(cfg.deploy, seed=seed, skills=replace(cfg.deploy.skills, source=source))
         r = Deployment(dcfg).run()
@@ -111,6 +110,9 @@ def skill_breakdown(results: list[DeploymentResult]) -> str:
 
 def main(argv: list[str] | None = None) -> None:
     cfg = draccus.parse(DeployBenchConfig, args=argv)
+    # This run's rows only (the benchmark does not resume; rows of an earlier run would mix in).
+    cfg.rows.parent.mkdir(parents=True, exist_ok=True)
+    cfg.rows.write_text("")
     wall = time.perf_counter()
     lines = [summary(source, run_source(cfg, source)) for source in cfg.sources]
     setup = f"{cfg.deploy.procedure} {list(cfg.deploy.objects)}, base {cfg.deploy.base}, n={cfg.n} per source"
