@@ -50,6 +50,7 @@ def row(source: str, r: DeploymentResult) -> dict:
         "deliveries": [[o, m, t] for o, m, t in r.deliveries], "sim_s": r.sim_time_s, "wall_s": r.wall_time_s,
         "update_latency_s": [u.latency_s for u in r.updates],
         "skills": [[k.skill, k.start, k.end, k.status, k.detail] for k in r.timeline],
+        "latches": [[t, reason] for t, reason in r.latches],
         "perception_agreement": r.perception_agreement,
     }  # fmt: skip
 

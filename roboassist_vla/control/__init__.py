@@ -9,6 +9,7 @@ Module map (one concept per file):
 * :mod:`.fixed_base_controller` - the same command and tick report for scenes that hold the pelvis
   (per-skill tasks): joint PD (:mod:`.joint_pd`) on all 29 body joints. These two (with
   :mod:`.hand_servos` for the hands) are the only writers of ``data.ctrl``.
+* :mod:`.robot_frame` - the frame targets are stated in: at the pelvis, gravity-aligned.
 * :mod:`.arm_ik` - palm-site IK (mink) with residual check.
 * :mod:`.obstacle_limit` - keep forearms/hands a margin from the table tops (an IK limit).
 * :mod:`.cartesian_arm` - rate-limited world-fixed palm goals, IK every tick (teleop / scripted experts).
@@ -39,6 +40,7 @@ from roboassist_vla.control.locomotion_policy import (
 )
 from roboassist_vla.control.navigation import NavigationConfig, NavigationResult, PathFollower, Pose2D, go_to
 from roboassist_vla.control.path_planner import Footprint, PathPlannerConfig, plan_path
+from roboassist_vla.control.robot_frame import heading_frame
 from roboassist_vla.control.whole_body_controller import (
     BaseState,
     TickReport,
@@ -87,5 +89,6 @@ __all__ = [
     "WholeBodyConfig",
     "WholeBodyController",
     "go_to",
+    "heading_frame",
     "plan_path",
 ]

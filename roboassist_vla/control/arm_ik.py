@@ -1,7 +1,8 @@
 """Palm-site inverse kinematics for the G1's arms (and optionally the waist), with mink.
 
-Targets are poses of a hand's grasp site (``<side>_hand_grasp_site``) in the **robot frame**: the
-pelvis frame at the current state (x forward, y left, z up; m, wxyz quaternion). The solver runs
+Targets are poses of a hand's grasp site (``<side>_hand_grasp_site``) in the **robot frame**
+(:mod:`~roboassist_vla.control.robot_frame`: at the pelvis, x forward along its heading, y left, z up
+against gravity; m, wxyz quaternion) at the current state. The solver runs
 mink's differential IK on a kinematic copy of the robot at the measured state, moving only the chosen
 arm joints (and the waist when asked): every other degree of freedom, the floating base included, is
 held exactly by leaving it out of the QP. A posture task pulls the free joints toward the policy's
@@ -32,10 +33,11 @@ import qpsolvers
 
 from roboassist_vla.control.exceptions import ControlConfigError, UnreachableTarget
 from roboassist_vla.control.obstacle_limit import ObstacleLimit
+from roboassist_vla.control.robot_frame import heading_frame
 from roboassist_vla.sim.hands import Side
 from roboassist_vla.sim.robot import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS, WAIST_JOINTS, G1Model
 
-BASE_BODY = "pelvis"  # the robot frame
+BASE_BODY = "pelvis"  # the robot frame's origin and heading
 # Backtracking of one iteration's step: tried at full length, then halved this many times.
 _STEP_HALVINGS = 5
 # A step must lower the weighted residual by at least this fraction of what its linear model predicts.
@@ -52,7 +54,7 @@ ARM_JOINTS: dict[str, tuple[str, ...]] = {"left": LEFT_ARM_JOINTS, "right": RIGH
 
 @dataclass(frozen=True)
 class PalmTarget:
-    """Where one palm site should be, in the robot (pelvis) frame.
+    """Where one palm site should be, in the robot frame.
 
     Attributes:
         side: ``"left"`` or ``"right"``.
@@ -214,9 +216,12 @@ class ArmIK:
         self.configuration.update(qpos)
 
     def base_pose(self, qpos: np.ndarray) -> mink.SE3:
-        """World pose of the robot frame (pelvis) at ``qpos``."""
+        """World pose of the robot frame at ``qpos``."""
         self._update(qpos)
-        return self.configuration.get_transform_frame_to_world(BASE_BODY, "body")
+        return self._robot_frame()
+
+    def _robot_frame(self) -> mink.SE3:
+        return heading_frame(self.configuration.get_transform_frame_to_world(BASE_BODY, "body"))
 
     def palm_pose(self, qpos: np.ndarray, side: Side) -> mink.SE3:
         """Pose of ``side``'s palm site in the robot frame at ``qpos``."""
@@ -266,7 +271,7 @@ class ArmIK:
         active = self.active_joints(sides)
         q = self._seed(qpos)
         self._update(q)
-        base = self.configuration.get_transform_frame_to_world(BASE_BODY, "body")
+        base = self._robot_frame()
 
         tasks: list[mink.Task] = []
         for target in targets:

@@ -279,14 +279,15 @@ class LocomotionPolicy:
         self,
         data: mujoco.MjData,
         q_target: np.ndarray,
-        gain_scale: np.ndarray | None = None,
+        gains: tuple[np.ndarray, np.ndarray] | None = None,
         feedforward: np.ndarray | None = None,
     ) -> np.ndarray:
-        """tau = g kp (q* - q) - g kd qd + feedforward, clipped to the motors' ctrlrange, N m.
+        """tau = kp (q* - q) - kd qd + feedforward, clipped to the motors' ctrlrange, N m.
 
-        ``gain_scale`` g (29,) scales the trained gains per joint (default 1); ``feedforward`` (29,) N m.
+        ``gains``: (kp, kd), each (29,) in N m/rad and N m s/rad; default the trained gains.
+        ``feedforward`` (29,) N m.
         """
-        kp, kd = (self.kp, self.kd) if gain_scale is None else (self.kp * gain_scale, self.kd * gain_scale)
+        kp, kd = (self.kp, self.kd) if gains is None else gains
         tau = kp * (q_target - data.qpos[self.qpos_idx]) - kd * data.qvel[self.dof_idx]
         if feedforward is not None:
             tau += feedforward

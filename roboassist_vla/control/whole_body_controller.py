@@ -29,6 +29,7 @@ import numpy as np
 
 from roboassist_vla.control.exceptions import ControlConfigError
 from roboassist_vla.control.hand_servos import HandServos
+from roboassist_vla.control.joint_pd import PDGains
 from roboassist_vla.control.locomotion_policy import (
     STAND_STILL,
     LocomotionConfig,
@@ -91,7 +92,14 @@ class WholeBodyConfig:
             height and the legs are held in the default pose, with no balance and no policy. For fast
             data collection and tests only, never for deployment or evaluation.
         locomotion: the policy's configuration.
-        upper_body_kp_scale: gain multiplier on the policy's kp/kd for overridden joints (1 = as trained).
+        upper_body_gains: floor gains of overridden joints, per joint group: each overridden joint
+            gets the larger kp and the larger kd of these and the policy's trained ones; ``None``: the
+            trained gains (kp ~14 N m/rad on the arms). The workflow env gives the per-skill tasks'
+            arm gains (:class:`~roboassist_vla.control.joint_pd.PDGains`, kp 60 on shoulders and
+            elbow): the experts were made on those, and at the trained gains the same joint targets
+            track 2-4x looser (measured: the gauze rake's hook rode 0.7 cm higher, over the gauze).
+            Damping is never lowered: the per-skill wrists' kd 0.5 (tuned at gravity-compensated
+            2 ms physics without a balancing base) let the wrist ring past L3's joint-speed limit.
         gravity_feedforward: add the joints' bias torque (gravity + Coriolis, from MuJoCo) to the PD of
             overridden joints, so arm targets are held without sag at the policy's soft gains.
         mask_overridden_joints: show the policy overridden joints at its own targets (see
@@ -101,7 +109,7 @@ class WholeBodyConfig:
 
     base_mode: BaseMode = "policy"
     locomotion: LocomotionConfig = field(default_factory=LocomotionConfig)
-    upper_body_kp_scale: float = 1.0
+    upper_body_gains: PDGains | None = None
     gravity_feedforward: bool = True
     check_fall: bool = True
     mask_overridden_joints: bool = True
@@ -109,8 +117,6 @@ class WholeBodyConfig:
     def __post_init__(self) -> None:
         if self.base_mode not in get_args(BaseMode):
             raise ControlConfigError("whole_body.base_mode", self.base_mode, f"one of {get_args(BaseMode)}")
-        if not 0.0 < self.upper_body_kp_scale <= 10.0:
-            raise ControlConfigError("whole_body.upper_body_kp_scale", self.upper_body_kp_scale, "in (0, 10]")
 
 
 @dataclass(frozen=True)
@@ -136,6 +142,14 @@ class WholeBodyController:
         self.robot = robot
         self.regulate = regulate
         self.policy = LocomotionPolicy(model, self.cfg.locomotion)
+        gains = self.cfg.upper_body_gains
+        self._upper_gains = None
+        if gains is not None:
+            table = np.array([gains.for_joint(j) for j in G1_BODY_JOINTS])
+            self._upper_gains = (
+                np.maximum(table[:, 0], self.policy.kp),
+                np.maximum(table[:, 1], self.policy.kd),
+            )
         self._joint_slot = {name: i for i, name in enumerate(G1_BODY_JOINTS)}
         self._upper = frozenset(UPPER_BODY_JOINTS)
         self.hands = HandServos(model, robot.hand_actuators)
@@ -193,8 +207,9 @@ class WholeBodyController:
         q_target[slots] = np.fromiter(command.joint_targets.values(), dtype=float, count=len(slots))
         self.hands.apply(data, command.hand_targets)
 
-        gain = np.ones(len(G1_BODY_JOINTS))
-        gain[slots] = self.cfg.upper_body_kp_scale
+        kp, kd = policy.kp.copy(), policy.kd.copy()
+        if self._upper_gains is not None:
+            kp[slots], kd[slots] = self._upper_gains[0][slots], self._upper_gains[1][slots]
         feedforward = np.zeros(len(G1_BODY_JOINTS))
         dof_slots = policy.dof_idx[slots]
         use_feedforward = self.cfg.gravity_feedforward and len(slots) > 0
@@ -202,7 +217,7 @@ class WholeBodyController:
             if use_feedforward:
                 # qfrc_bias is from the forward pass of the previous step: one 2 ms step stale.
                 feedforward[slots] = data.qfrc_bias[dof_slots]
-            data.ctrl[policy.actuator_idx] = policy.pd_torques(data, q_target, gain, feedforward)
+            data.ctrl[policy.actuator_idx] = policy.pd_torques(data, q_target, (kp, kd), feedforward)
             if kinematic:
                 self._drive_base(data, v_cmd)
             mujoco.mj_step(self.model, data)

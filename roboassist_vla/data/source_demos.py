@@ -163,11 +163,11 @@ def reference_frame(env: RoboAssistEnv, skill: str) -> mink.SE3:
     """The skill's reference frame in the robot frame, from the env's privileged state now
     (see the module docstring). Every frame is gravity-aligned (a yaw about z)."""
     from roboassist_vla.data.experts.grasp import GRASP_STYLES, grasp_frame_yaw, style_for
-    from roboassist_vla.data.experts.grasp_frames import pelvis_pose
+    from roboassist_vla.data.experts.grasp_frames import robot_frame_pose
     from roboassist_vla.sim.scene.tables import HANDOVER_TABLE
 
     m, d = env.model, env.data
-    robot = pelvis_pose(d)
+    robot = robot_frame_pose(d)
     if skill == "grasp":
         obj = _target_in_robot_frame(env)
         style = style_for(GRASP_STYLES[env.target], obj)  # the grasp the expert uses for this object turn

@@ -39,7 +39,7 @@ import numpy as np
 
 from roboassist_vla.control import ArmIK, ArmIKConfig, HandController, PalmTarget, WholeBodyCommand
 from roboassist_vla.data.experts.grasp import GRASP_STYLES, GraspStyle, grasp_palm_pose
-from roboassist_vla.data.experts.grasp_frames import pelvis_pose
+from roboassist_vla.data.experts.grasp_frames import robot_frame_pose
 from roboassist_vla.sim.exceptions import ConfigError, SimError
 from roboassist_vla.sim.hands.base import palm_normal_sign
 from roboassist_vla.sim.hands.inspire import InspireGeometry
@@ -152,7 +152,7 @@ class InHandStart:
 
     def _grasp(self, rng: np.random.Generator) -> HeldStart:
         env, m, d, style = self.env, self.env.model, self.env.data, self.style
-        base = pelvis_pose(d)
+        base = robot_frame_pose(d)
         carry = self.carry_pose(rng)
         point, palm, _ = grasp_palm_pose(style, carry)
         ik = self.ik.solve(d.qpos, [PalmTarget(self.side, tuple(point.tolist()), tuple(palm.wxyz.tolist()))])

@@ -37,7 +37,7 @@ from roboassist_vla.data.experts.bimanual_grasp import (
     BimanualGraspStyle,
     bimanual_palm_poses,
 )
-from roboassist_vla.data.experts.grasp_frames import pelvis_pose
+from roboassist_vla.data.experts.grasp_frames import robot_frame_pose
 from roboassist_vla.envs.in_hand import (
     CLOSE_S,
     CREEP_WINDOW_S,
@@ -141,7 +141,7 @@ class TwoHandStart(InHandStart):
     def apply(self, rng: np.random.Generator) -> TwoHandHeldStart:  # type: ignore[override]
         """Establish the start (seeded by ``rng``) and verify it; ``env.time`` is reset to 0."""
         env, m, d, style = self.env, self.env.model, self.env.data, self.two_hand_style
-        base = pelvis_pose(d)
+        base = robot_frame_pose(d)
         carry = self.carry_pose(rng)
         # Open: the box's palms ``below`` under the handles, the drape's palms at their end faces.
         open_poses = bimanual_palm_poses(style, carry, up=-style.below)

@@ -42,8 +42,10 @@ from roboassist_vla.control import (
     VelocityCommand,
     VelocityRegulator,
     WholeBodyCommand,
+    WholeBodyConfig,
     WholeBodyController,
 )
+from roboassist_vla.control.joint_pd import PDGains
 from roboassist_vla.control.whole_body_controller import pass_through
 from roboassist_vla.envs.base import RoboAssistEnv
 from roboassist_vla.envs.predicates import (
@@ -142,7 +144,9 @@ class WorkflowEnv(RoboAssistEnv):
     def _make_controller(self) -> FixedBaseController | WholeBodyController:
         if self.base == "kinematic":
             return super()._make_controller()
-        return WholeBodyController(self.model, self.scene.robot, regulate=self._regulate)
+        # The arms track with the per-skill tasks' gains, on which the experts were made.
+        cfg = WholeBodyConfig(upper_body_gains=PDGains())
+        return WholeBodyController(self.model, self.scene.robot, cfg, regulate=self._regulate)
 
     def _place_robot(self, station: Station) -> None:
         if not isinstance(self.controller, WholeBodyController):

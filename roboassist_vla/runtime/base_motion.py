@@ -117,12 +117,13 @@ class BaseDrive:
     def errors(self, env: WorkflowEnv) -> tuple[float, float]:
         return self.follower.errors(base_state(env))
 
-    def within_tolerance(self, env: WorkflowEnv) -> bool:
+    def within_tolerance(self, env: WorkflowEnv, position_m: float | None = None) -> bool:
         """Inside the follower's arrival tolerances now (a walking base at a goal keeps shifting its
-        weight in and out of the tighter hold band)."""
+        weight in and out of the tighter hold band); ``position_m`` replaces the position tolerance."""
         distance, heading = self.errors(env)
         cfg = self.follower.cfg
-        return distance < cfg.position_tolerance and abs(heading) < cfg.heading_tolerance
+        limit = cfg.position_tolerance if position_m is None else position_m
+        return distance < limit and abs(heading) < cfg.heading_tolerance
 
 
 def with_base(action: np.ndarray, v: VelocityCommand) -> np.ndarray:

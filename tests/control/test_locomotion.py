@@ -152,3 +152,25 @@ def test_kinematic_base_mode_follows_the_command_exactly(walking_stage, data, po
     )
     with pytest.raises(ControlConfigError, match="base_mode"):
         WholeBodyConfig(base_mode="teleport")
+
+
+def test_upper_body_gains_hold_the_arm_stiffer_under_a_load(walking_stage, data, policy_files):
+    """The workflow env gives the arms the per-skill tasks' gains: a 20 N push down on the right hand
+    bends the arm several times less than at the policy's trained gains (kp ~14 N m/rad)."""
+    from roboassist_vla.control import PDGains
+
+    model, names = walking_stage
+    hand = model.body("right_wrist_yaw_link").id
+    deviations = {}
+    for label, gains in (("trained", None), ("per-skill", PDGains())):
+        controller = WholeBodyController(model, names, WholeBodyConfig(upper_body_gains=gains))
+        controller.reset(data, seed=0)
+        command = WholeBodyCommand(joint_targets=MANIPULATION_POSE)
+        run(controller, data, 1.0, command)
+        data.xfrc_applied[hand, 2] = -20.0
+        run(controller, data, 1.0, command)
+        data.xfrc_applied[:] = 0.0
+        q = data.qpos[controller.policy.qpos_idx]
+        deviations[label] = max(abs(q[controller._joint_slot[j]] - t) for j, t in MANIPULATION_POSE.items()
+                                if j.startswith("right"))  # fmt: skip
+    assert deviations["per-skill"] < 0.5 * deviations["trained"], deviations

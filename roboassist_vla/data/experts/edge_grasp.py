@@ -44,7 +44,7 @@ import numpy as np
 from roboassist_vla.control.exceptions import ControlConfigError
 from roboassist_vla.control.hand_control import PINCH
 from roboassist_vla.data.experts.grasp import GraspExpert, GraspTiming, with_style
-from roboassist_vla.data.experts.grasp_frames import in_robot_frame, pelvis_pose
+from roboassist_vla.data.experts.grasp_frames import in_robot_frame, robot_frame_pose
 from roboassist_vla.sim.scene.tables import STERILE_TABLE
 
 if TYPE_CHECKING:
@@ -86,7 +86,7 @@ def table_edge(model: mujoco.MjModel, data: mujoco.MjData, top_geom: str) -> Tab
     world = mink.SE3.from_rotation_and_translation(
         mink.SO3.from_matrix(data.geom_xmat[g].reshape(3, 3)), data.geom_xpos[g]
     )
-    top = pelvis_pose(data).inverse() @ world
+    top = robot_frame_pose(data).inverse() @ world
     rot = top.rotation().as_matrix()
     half = model.geom_size[g]
     # The four side faces' outward normals (horizontal) and distances from the top's centre.

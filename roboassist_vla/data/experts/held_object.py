@@ -31,7 +31,7 @@ from roboassist_vla.control import (
 )
 from roboassist_vla.data.experts.base import ScriptedExpert
 from roboassist_vla.data.experts.grasp import GRASP_STYLES, grasp_palm_pose
-from roboassist_vla.data.experts.grasp_frames import in_robot_frame, pelvis_pose
+from roboassist_vla.data.experts.grasp_frames import in_robot_frame, robot_frame_pose
 from roboassist_vla.sim.hands.base import palm_normal_sign
 
 if TYPE_CHECKING:
@@ -113,7 +113,7 @@ class HeldObjectExpert(ScriptedExpert):
 
     def to_robot(self, world_point: np.ndarray) -> np.ndarray:
         """A world point (m) in the robot frame."""
-        return pelvis_pose(self.env.data).inverse().apply(np.asarray(world_point, dtype=float))
+        return robot_frame_pose(self.env.data).inverse().apply(np.asarray(world_point, dtype=float))
 
     @property
     def grasped(self) -> bool:
@@ -164,7 +164,7 @@ class HeldObjectExpert(ScriptedExpert):
         d = self.env.data
         geom = d.geom(f"{self.side}_hand_palm_geom")
         world = geom.xmat.reshape(3, 3)[:, 1] * palm_normal_sign(self.side)  # type: ignore[arg-type]
-        return pelvis_pose(d).rotation().inverse().apply(world)
+        return robot_frame_pose(d).rotation().inverse().apply(world)
 
     def move_palm_by(self, shift: np.ndarray) -> None:
         """Aim the palm ``shift`` (robot frame, m) from where it is."""

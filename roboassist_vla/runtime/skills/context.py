@@ -89,3 +89,9 @@ def ready_action(env: WorkflowEnv) -> np.ndarray:
         side = i // 7
         action[13 * side + i % 7] = READY_POSE.get(joint, 0.0)
     return action
+
+
+def arm_action_index(env: WorkflowEnv) -> np.ndarray:
+    """Positions of the arm joint targets in the workflow env's action (per side: 7 arm joints, then
+    that hand's 6 servos; the base velocity last)."""
+    return np.array([13 * side + k for side in range(len(env.layout.sides)) for k in range(7)])

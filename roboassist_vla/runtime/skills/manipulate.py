@@ -45,10 +45,11 @@ from roboassist_vla.runtime.base_motion import (
     with_base,
 )
 from roboassist_vla.runtime.expert_view import ExpertView
+from roboassist_vla.runtime.joint_slew import JointSlewLimit
 from roboassist_vla.runtime.skill import Skill, SkillTick
 from roboassist_vla.runtime.skill_sources import EXPERT_HANDS, ExpertPolicy, make_policy
 from roboassist_vla.runtime.skills.carry import CarryStow
-from roboassist_vla.runtime.skills.context import SkillContext, ready_action
+from roboassist_vla.runtime.skills.context import SkillContext, arm_action_index, ready_action
 from roboassist_vla.runtime.work_stations import (
     grasp_station,
     handover_staging,
@@ -58,6 +59,13 @@ from roboassist_vla.runtime.work_stations import (
 from roboassist_vla.safety.clearance import OrientedBox
 from roboassist_vla.sim.scene.objects import object_class
 from roboassist_vla.sim.scene.tables import HANDOVER_TABLE, STERILE_TABLE
+
+# At the station's time limit, a base this close (m) to its station starts the arm skill anyway: the
+# experts aim in the world frame, and the walking base hunting about a 2 cm goal (each corrective step
+# moves it 3-5 cm) had ended 10 of 22 failed station steps 2-5 cm off (bench/deploy.py --n=10). The
+# handover's expert aims at the surgeon's live palm from wherever the base stands; its step in is
+# slowed by L1 near the surgeon, and 7 of 7 failed handover stations stood 6-12 cm short.
+STATION_ACCEPT_M = {"grasp": 0.05, "place": 0.05, "handover": 0.13}
 
 
 class ManipulationSkill(Skill):
@@ -83,6 +91,7 @@ class ManipulationSkill(Skill):
         self._from = np.zeros(0)
         self._raw = np.zeros(0)
         self.stow: CarryStow | None = None
+        self.slew: JointSlewLimit | None = None
 
     # ------------------------------------------------------------------------------- start
     def start(self, params: Mapping[str, ParamValue], obs: dict[str, Any], info: dict[str, Any]) -> None:
@@ -122,7 +131,8 @@ class ManipulationSkill(Skill):
             hold = self._hold() if self.kind != "grasp" else self._toward_ready(self.steps)
             if self.steps >= self.ctx.steps(limits.settle_s):
                 self._enter("act")
-            return SkillTick.running(self._still(hold))
+            self._last = self._still(hold)
+            return SkillTick.running(self._last)
         if self.phase == "act":
             return self._act(obs, info)
         if self.phase == "stow":
@@ -153,7 +163,7 @@ class ManipulationSkill(Skill):
     def _station(self) -> SkillTick:
         env, drive = self.ctx.env, self.drive
         assert drive is not None
-        if drive.arrived or (drive.timed_out(env.time) and drive.within_tolerance(env)):
+        if drive.arrived or (drive.timed_out(env.time) and drive.within_tolerance(env, STATION_ACCEPT_M[self.kind])):
             self._enter("settle")
             return SkillTick.running(self._still(self._hold()))
         if drive.timed_out(env.time):
@@ -170,6 +180,8 @@ class ManipulationSkill(Skill):
                         f"{self.kind} with the {self.hand} hand: the experts use {EXPERT_HANDS}"
                     )
                 self.view = ExpertView(ctx.env, self.obj, self.area)
+                self.slew = JointSlewLimit(arm_action_index(ctx.env), ctx.env.control_dt)
+                self.slew.start(self._last)
                 self.policy = make_policy(ctx.source, self.kind, self.obj, self.view)
                 self.policy.reset(ctx.next_seed())
                 if self.kind == "handover" and ctx.on_handover is not None:
@@ -190,7 +202,8 @@ class ManipulationSkill(Skill):
         if elapsed > ctx.limits.act_call_s:
             return SkillTick.failed(f"policy call took {elapsed:.2f} s (limit {ctx.limits.act_call_s} s)")
         self._raw = action
-        self._last = self.view.full_action(action, self._hold())
+        assert self.slew is not None
+        self._last = self.slew(self.view.full_action(action, self._hold()))
         if self.policy.done or self._held_long_enough():
             self._enter("verify")
         elif self.steps >= ctx.steps(ctx.limits.act_s):
@@ -215,8 +228,8 @@ class ManipulationSkill(Skill):
 
     def _stow(self, obs: dict[str, Any], info: dict[str, Any]) -> SkillTick:
         """The carry posture (:mod:`.carry`), then back to ``verify`` (the hold checked again)."""
-        assert self.stow is not None and self.view is not None
-        self._last = self.view.full_action(self.stow.act(obs, info), self._hold())
+        assert self.stow is not None and self.view is not None and self.slew is not None
+        self._last = self.slew(self.view.full_action(self.stow.act(obs, info), self._hold()))
         if self.stow.arrived or self.steps >= self.ctx.steps(self.ctx.limits.stow_s):
             self._enter("verify")
         return SkillTick.running(self._last)
