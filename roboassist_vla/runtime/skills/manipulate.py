@@ -163,7 +163,8 @@ class ManipulationSkill(Skill):
     def _station(self) -> SkillTick:
         env, drive = self.ctx.env, self.drive
         assert drive is not None
-        if drive.arrived or (drive.timed_out(env.time) and drive.within_tolerance(env, STATION_ACCEPT_M[self.kind])):
+        accept = STATION_ACCEPT_M[self.kind]
+        if drive.arrived or (drive.timed_out(env.time) and drive.within_tolerance(env, accept)):
             self._enter("settle")
             return SkillTick.running(self._still(self._hold()))
         if drive.timed_out(env.time):
