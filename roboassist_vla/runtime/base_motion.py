@@ -98,10 +98,6 @@ class BaseDrive:
     def arrived(self) -> bool:
         return self.follower.arrived
 
-    def elapsed(self, now: float) -> float:
-        """Simulated seconds since the first command (0 before it)."""
-        return 0.0 if self.started is None else now - self.started
-
     def timed_out(self, now: float) -> bool:
         return self.started is not None and now - self.started > self.timeout_s
 

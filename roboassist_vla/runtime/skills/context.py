@@ -24,7 +24,6 @@ class SkillLimits:
     navigate_s: float = 40.0
     carry_navigate_s: float = 70.0  # at the carrying speed limits
     station_s: float = 12.0
-    station_accept_s: float = 3.0  # then a grasp/place station within STATION_ACCEPT_M will do
     handover_station_s: float = 25.0  # the step in from the staging pose, slowed by L1 near Ω_op
     settle_s: float = 0.5
     act_s: float = 20.0

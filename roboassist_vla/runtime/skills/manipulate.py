@@ -163,12 +163,8 @@ class ManipulationSkill(Skill):
     def _station(self) -> SkillTick:
         env, drive = self.ctx.env, self.drive
         assert drive is not None
-        # A grasp or place takes a near-enough station after ``station_accept_s``: hunting longer for
-        # the 1 cm hold band the walking base lurched 15 cm sideways twice in 12 s (deployment seed 7).
-        waited = drive.timed_out(env.time) or (
-            self.kind != "handover" and drive.elapsed(env.time) >= self.ctx.limits.station_accept_s
-        )
-        if drive.arrived or (waited and drive.within_tolerance(env, STATION_ACCEPT_M[self.kind])):
+        accept = STATION_ACCEPT_M[self.kind]
+        if drive.arrived or (drive.timed_out(env.time) and drive.within_tolerance(env, accept)):
             self._enter("settle")
             return SkillTick.running(self._still(self._hold()))
         if drive.timed_out(env.time):
