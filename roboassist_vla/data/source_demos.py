@@ -27,7 +27,8 @@ Segments, in order:
   whatever the object's yaw was. (Place and handover keep their retract object-relative: it backs
   off along the release's line.)
 
-Lengths in metres; "robot frame" is the pelvis frame.
+Lengths in metres; "robot frame" is :mod:`~roboassist_vla.control.robot_frame` (the level pelvis
+of the per-skill tasks).
 """
 
 from __future__ import annotations

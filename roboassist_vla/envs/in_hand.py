@@ -24,7 +24,7 @@ Either start is then verified (the object touches the hand and nothing else; for
 less than :data:`MAX_SLIP` relative to the palm and no longer sliding faster than
 :data:`MAX_CREEP_SPEED`); a start that does not hold raises :class:`InHandStartError`, so an episode
 never silently begins with the object dropped. Lengths in metres, angles in radians, times in seconds;
-"robot frame" is the pelvis frame.
+"robot frame" is :mod:`~roboassist_vla.control.robot_frame` (the level pelvis of the per-skill tasks).
 """
 
 from __future__ import annotations

@@ -16,7 +16,7 @@ The start is then verified (the object touches the two hands only, moved less th
 :data:`~roboassist_vla.envs.in_hand.MAX_SLIP` relative to each palm and no longer slides faster than
 :data:`~roboassist_vla.envs.in_hand.MAX_CREEP_SPEED`); a start that does not hold raises
 :class:`~roboassist_vla.envs.in_hand.InHandStartError`. Lengths in metres, times in seconds; "robot
-frame" is the pelvis frame.
+frame" is :mod:`~roboassist_vla.control.robot_frame` (the level pelvis of the per-skill tasks).
 """
 
 from __future__ import annotations

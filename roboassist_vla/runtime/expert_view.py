@@ -3,10 +3,10 @@
 The scripted experts (:mod:`roboassist_vla.data.experts`) are written against the fixed-base skill
 envs (:class:`~roboassist_vla.envs.tasks.GraspEnv`, ``PlaceEnv``, ``HandoverEnv``): they read the
 target's class (``target`` / ``held``), the arms their action drives (``layout``), the model and
-data (IK, privileged object poses in the pelvis frame), the surgeon's handover zone and the place
+data (IK, privileged object poses in the robot frame), the surgeon's handover zone and the place
 target area. :class:`ExpertView` exposes exactly these from a running
 :class:`~roboassist_vla.envs.workflow.WorkflowEnv`, so an unchanged expert drives the arm of the
-robot standing at a table station in the deployment world. The pelvis frame is read from ``data``
+robot standing at a table station in the deployment world. The robot frame is read from ``data``
 each step, so a walking base that sways on the spot is followed; the expert's action is in the
 per-skill layout (:mod:`roboassist_vla.envs.layout`), which :meth:`ExpertView.full_action` widens
 to the workflow env's layout (the other arm held, base velocity zero).

@@ -10,7 +10,8 @@ pose, the palm's orientation held at the grasp's. Motion runs through the rate-l
 fingers through :class:`~roboassist_vla.control.HandController` fractions, from the class's closed shape
 (:data:`~roboassist_vla.data.experts.grasp.GRASP_STYLES`) to open. Each episode's randomisation (arm
 speed, dwell and opening times, target noise) comes from the seed of :meth:`reset`. Lengths in metres,
-times in control steps; "robot frame" is the pelvis frame.
+times in control steps; "robot frame" is :mod:`~roboassist_vla.control.robot_frame` (the level
+pelvis of the per-skill tasks).
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ turn of the base swings the object's inertia against that squeeze and the palm s
 carry posture, before the skill reports success:
 
 - ``stow``: the palm moves, its orientation unchanged (the object stays level as it was lifted), to
-  :data:`CARRY_AHEAD` in the pelvis frame: in close to the torso, inside the envelope in which the
+  :data:`CARRY_AHEAD` in the robot frame: in close to the torso, inside the envelope in which the
   locomotion policy walks without stepping to rebalance (palms <= 0.30 m ahead, 0-0.2 m above the
   pelvis), at :data:`STOW_SPEED`, with the base still;
 - ``firm`` (the side wrap of an upright bottle or cup, held by the fingers' friction alone): the
@@ -18,8 +18,9 @@ carry posture, before the skill reports success:
   walk; unfirmed it stayed in the hand).
 
 The executor then holds these joint targets while the base walks (the hand keeps its pose in the
-pelvis frame), and navigation limits the base's speed and acceleration while something is held
-(:data:`~roboassist_vla.runtime.base_motion.CARRYING`). Frames: pelvis (robot) frame, m.
+robot frame), and navigation limits the base's speed and acceleration while something is held
+(:data:`~roboassist_vla.runtime.base_motion.CARRYING`). Frames: the robot frame
+(:mod:`~roboassist_vla.control.robot_frame`), m.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from roboassist_vla.control import ArmIK, ArmIKConfig, PalmTarget
 from roboassist_vla.data.experts.grasp import GRASP_STYLES
 from roboassist_vla.runtime.expert_view import ExpertView
 
-# The carried palm site, pelvis frame, m: at most 0.24 m ahead (the policy's envelope is 0.30 m);
+# The carried palm site, robot frame, m: at most 0.24 m ahead (the policy's envelope is 0.30 m);
 # sideways inside CARRY_Y_RANGE (clear of the torso); at the height the lift left it: lowered, the
 # object would be dragged back over the table's edge, and closer in at 0.2 m height the right arm
 # does not reach (measured: the palm stopped 3-5 cm low).
@@ -80,7 +81,7 @@ class CarryStow:
 
     def act(self, obs: dict[str, Any], info: dict[str, Any]) -> np.ndarray:
         """This control period's action (the view's layout: 7 arm joint targets, 6 hand targets). The
-        palm goal is in the pelvis frame: a walking base that shifts its weight carries it along."""
+        palm goal is in the robot frame: a walking base that shifts its weight carries it along."""
         if len(self.waypoints) > 1 and float(np.linalg.norm(self.waypoints[0] - self._commanded)) < 1e-6:
             self.waypoints.pop(0)
         gap = self.waypoints[0] - self._commanded
@@ -100,7 +101,7 @@ class CarryStow:
         return float(np.linalg.norm(self.palm_in_robot().translation() - self.goal)) < STOW_TOLERANCE
 
     def palm_in_robot(self) -> mink.SE3:
-        """The measured palm site pose, pelvis frame."""
+        """The measured palm site pose, robot frame."""
         return self.ik.palm_pose(self.view.data.qpos, self.side)
 
 
