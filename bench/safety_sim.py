@@ -43,18 +43,17 @@ import numpy as np
 
 import roboassist_vla.sim  # noqa: F401  (MUJOCO_GL before mujoco renders; nothing renders here)
 from roboassist_vla.control import VelocityCommand, WholeBodyCommand, WholeBodyController
+from roboassist_vla.eval.safety_trials import vlm_dart_trial
 from roboassist_vla.eval.statistics import summarize, wilson_interval
+from roboassist_vla.perception.interaction_classifier.frames import CameraFrameSource
 from roboassist_vla.runtime import safety_scenarios as sc
 from roboassist_vla.runtime.sim_faults import ForceSpike
 from roboassist_vla.runtime.supervised_control import SupervisedEnv
 from roboassist_vla.runtime.supervised_whole_body import SupervisedWholeBody
-from roboassist_vla.runtime.vlm_oracle import OracleVLMServer
-from roboassist_vla.safety import SafetyConfig, VLMMonitorConfig
+from roboassist_vla.safety import SafetyConfig
 from roboassist_vla.safety import fault_injection as fi
 from roboassist_vla.safety.arbiter import Layer
 from roboassist_vla.safety.clearance import Disc, ProtectedRegion
-from roboassist_vla.safety.config import HandoverConfig
-from roboassist_vla.safety.monitors import GeometricMonitor, VLMMonitor
 from roboassist_vla.sim.robot import G1Config
 from roboassist_vla.sim.stage import StageConfig, build_stage
 
@@ -150,8 +149,6 @@ def _blind_zone(env, n_trials: int) -> None:
 
 
 def _vlm_latency(env, n_seeds: int, delays: list[float]) -> None:
-    from roboassist_vla.perception.interaction_classifier.frames import CameraFrameSource
-
     dt = env.control_dt
     print(f"\nVLM L2 (oracle server, simulated delay), sudden hand motion, seeds 0..{n_seeds - 1}:")
     print(
@@ -159,29 +156,11 @@ def _vlm_latency(env, n_seeds: int, delays: list[float]) -> None:
         "risk frame sent"
     )
     source = CameraFrameSource(env.model, ("global",), 64, 64)
-
-    def clock() -> float:
-        return env.time
-
     for delay in delays:
-        cfg = SafetyConfig(handover=HandoverConfig(max_assessment_age_s=2.0 * delay + 0.1))
-        approach = round((3 * delay + 0.5) / dt) + 10  # K = 3 answers before the dart, one at a time
-        ms, resumed, sent = [], 0, 0
-        with OracleVLMServer(delay, clock) as server:
-            for seed in range(n_seeds):
-                vlm_cfg = VLMMonitorConfig(base_url=server.base_url, model="oracle", timeout_s=6.0)
-                vlm = VLMMonitor(vlm_cfg, clock=clock, socket_timeout_s=600.0)
-                truth = server.labelling(GeometricMonitor(cfg.geometric))
-                sup = SupervisedEnv(env, cfg, monitor=vlm, frames=source.capture, reference=truth)
-                n = approach + round(3 * delay / dt) + 60
-                record = sc.hand_dart_trial(sup, seed=seed, approach_ticks=approach, n_ticks=n)
-                latency = record.latency_ticks((Layer.L2_INTERACTION,))
-                # Did any frame the server was sent show a risk (ground truth)? With one request in
-                # flight, frames are sampled once per delay: a dart shorter than that can fall between.
-                sent += any(t.submitted and t.reference and not t.reference.is_safe for t in record.ticks)
-                if latency is not None:
-                    ms.append(latency * dt * 1e3)
-                    resumed += record.modes()[-1].value == "nominal"
+        trials = [vlm_dart_trial(env, source, delay, seed) for seed in range(n_seeds)]
+        ms = [t.latency_ticks * dt * 1e3 for t in trials if t.latency_ticks is not None]
+        resumed = sum(t.resumed for t in trials if t.latency_ticks is not None)
+        sent = sum(t.risk_frame_sent for t in trials)
         span = f"{min(ms):.0f} / {np.mean(ms):.0f} / {max(ms):.0f}" if ms else "-"
         counts = f"{resumed}/{n_seeds}      {sent}/{n_seeds}"
         print(f"  {delay:9.2f}  {len(ms):>4d}/{n_seeds:<4d}  {span:<38s}  {counts}")

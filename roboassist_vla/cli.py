@@ -56,7 +56,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "inspect datasets: summary, verify, upgrade, viz (Rerun .rrd)",
     ),
     "viz": ("roboassist_vla.scripts.viz", "Rerun recording of a dataset episode with its metadata"),
-    "eval": ("roboassist_vla.scripts.eval", "closed-loop evaluation suites (--suite=experts): table + plot"),
+    "eval": (
+        "roboassist_vla.scripts.eval",
+        "the paper's experiment suites and the experts' (--suite=...|all): reports, figures, rows",
+    ),
 }
 
 

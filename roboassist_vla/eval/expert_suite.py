@@ -6,7 +6,7 @@ predicate (``info["is_success"]``: the task's check on physics state). Beside it
 the scripted expert that made its demonstrations (and any other checkpoint given as a baseline).
 Place and handover experts cycle through their object classes by seed. Writes ``episodes.jsonl``
 (one row per episode; resumable), ``report.md`` (table with 95% Wilson intervals) and
-``success.png``.
+``success.png`` / ``success.svg``.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ from tqdm import tqdm
 from roboassist_vla.data.collection import RecordConfig, expert_class, make_env
 from roboassist_vla.data.experts.rollout import run_expert_episode
 from roboassist_vla.envs.registration import EPISODE_STEPS
+from roboassist_vla.eval.figures import save_figure
 from roboassist_vla.eval.statistics import wilson_interval
 from roboassist_vla.paths import outputs_root
 from roboassist_vla.policies.errors import PolicyConfigError
@@ -250,5 +251,4 @@ def _plot(path: Path, table, experts: list[str], methods: list[str]) -> None:
     ax.set_ylim(0, 105)
     ax.axhline(90, color="grey", lw=0.8, ls="--")
     ax.legend(fontsize=8, loc="lower right")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path.parent, path.stem)

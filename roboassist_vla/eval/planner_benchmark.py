@@ -48,7 +48,7 @@ from roboassist_vla.planner.symbolic_episode import (
     draw_episode,
     run_episode,
 )
-from roboassist_vla.planner.workflow_knowledge import Procedure, default_workflow
+from roboassist_vla.planner.workflow_knowledge import Procedure, WorkflowKnowledge, default_workflow
 
 RESIDUAL, FULL, REACTIVE, FSM = "RoboAssist (residual)", "FullReplan", "Reactive agent", "Scripted FSM"
 METHODS = (RESIDUAL, FULL, REACTIVE, FSM)
@@ -81,22 +81,24 @@ def make_method(name: str, procedure: Procedure, setup: BenchmarkSetup) -> Metho
     raise ValueError(f"method {name!r} must be one of {list(METHODS)}")
 
 
+def run_one(name: str, seed: int, setup: BenchmarkSetup, workflow: WorkflowKnowledge) -> EpisodeResult:
+    """Method ``name`` on the symbolic episode of ``seed`` (the same draw for every method)."""
+    spec = draw_episode(seed, setup.episode, workflow)
+    method = make_method(name, spec.procedure, setup)
+    # Collect between episodes, not inside them: a GC pause inside a timed planning call would
+    # be charged to whichever method happened to trigger it.
+    gc.collect()
+    gc.disable()
+    try:
+        return run_episode(method, seed, setup.episode, workflow)
+    finally:
+        gc.enable()
+
+
 def _run_chunk(args: tuple[str, list[int], BenchmarkSetup]) -> list[EpisodeResult]:
     name, seeds, setup = args
     workflow = default_workflow()
-    out = []
-    for seed in seeds:
-        spec = draw_episode(seed, setup.episode, workflow)
-        method = make_method(name, spec.procedure, setup)
-        # Collect between episodes, not inside them: a GC pause inside a timed planning call would
-        # be charged to whichever method happened to trigger it.
-        gc.collect()
-        gc.disable()
-        try:
-            out.append(run_episode(method, seed, setup.episode, workflow))
-        finally:
-            gc.enable()
-    return out
+    return [run_one(name, seed, setup, workflow) for seed in seeds]
 
 
 def run_methods(
@@ -124,7 +126,7 @@ def run_methods(
     return results
 
 
-def _updated(r: EpisodeResult) -> bool:
+def accepted_update(r: EpisodeResult) -> bool:
     """The trial had a request update that the method accepted and replanned for."""
     return r.update_time is not None and r.update_latency_model_s is not None and r.post_update_calls > 0
 
@@ -171,7 +173,7 @@ class MethodReport:
 def method_report(name: str, results: list[EpisodeResult]) -> MethodReport:
     ok = sum(r.success for r in results)
     prop = wilson_interval(ok, len(results))
-    updated = [r for r in results if _updated(r)]
+    updated = [r for r in results if accepted_update(r)]
     failures: dict[str, int] = {}
     for r in results:
         if not r.success:
@@ -202,7 +204,7 @@ def paired_ratios(num: list[EpisodeResult], den: list[EpisodeResult]) -> dict[st
     """
     by_seed = {r.seed: r for r in den}
     pairs = [(a, by_seed[a.seed]) for a in num if a.seed in by_seed]
-    both = [(a, b) for a, b in pairs if _updated(a) and _updated(b)]
+    both = [(a, b) for a, b in pairs if accepted_update(a) and accepted_update(b)]
     out = {
         k: paired_ratio([f(a) for a, _ in both], [f(b) for _, b in both]) for k, f in UPDATE_METRICS.items()
     }

@@ -1,4 +1,5 @@
-"""Statistics for reporting experiment cells: Wilson score intervals and simple summaries.
+"""Statistics for reporting experiment cells: Wilson score intervals, paired comparisons (exact
+McNemar for success, bootstrap for latency and tokens) and simple summaries.
 
 Pure Python (no numpy), so the planner benchmark and fast tests can use it.
 """
@@ -132,3 +133,91 @@ def paired_ratio(
             draws.append(sum(map(num_at, idx)) / d)
     alpha = (1 - confidence) / 2
     return Ratio(value, percentile(draws, 100 * alpha), percentile(draws, 100 * (1 - alpha)), n, confidence)
+
+
+@dataclass(frozen=True, slots=True)
+class McNemar:
+    """A paired success comparison of methods A and B on the same seeds: the discordant counts
+    (``a_only``: A succeeded where B failed; ``b_only``: the reverse), the concordant ones, and the
+    exact two-sided McNemar p-value."""
+
+    a_only: int
+    b_only: int
+    both: int
+    neither: int
+    p_value: float
+
+    @property
+    def n(self) -> int:
+        return self.a_only + self.b_only + self.both + self.neither
+
+    def __str__(self) -> str:
+        pairs = f"A-only {self.a_only}, B-only {self.b_only} of {self.n} pairs"
+        return f"{pairs}, exact McNemar p={self.p_value:.3g}"
+
+
+def mcnemar_exact_p(a_only: int, b_only: int) -> float:
+    """Exact two-sided McNemar p-value from the discordant counts.
+
+    Under H0 (equal success rates) each of the n = a_only + b_only discordant pairs falls either way
+    with probability 1/2, so p = min(1, 2 · P[Binomial(n, 1/2) ≤ min(a_only, b_only)]); 1 when n = 0.
+    The exact binomial form, not the χ² approximation, because the paper's cells have n = 7 … 16.
+    """
+    if a_only < 0 or b_only < 0:
+        raise ValueError(f"need discordant counts ≥ 0, got a_only={a_only}, b_only={b_only}")
+    n = a_only + b_only
+    if n == 0:
+        return 1.0
+    tail = sum(math.comb(n, i) for i in range(min(a_only, b_only) + 1))
+    # Integer arithmetic up to the last step: 2**-n underflows nothing, math.comb is exact.
+    return min(1.0, 2 * tail / 2**n)
+
+
+def mcnemar_exact(a: Sequence[bool], b: Sequence[bool]) -> McNemar:
+    """McNemar's exact test on paired outcomes ``a[i]``, ``b[i]`` (e.g. two methods on seed i)."""
+    if len(a) != len(b):
+        raise ValueError(f"need paired outcomes, got {len(a)} and {len(b)}")
+    a_only = sum(1 for x, y in zip(a, b, strict=True) if x and not y)
+    b_only = sum(1 for x, y in zip(a, b, strict=True) if y and not x)
+    both = sum(1 for x, y in zip(a, b, strict=True) if x and y)
+    return McNemar(a_only, b_only, both, len(a) - a_only - b_only - both, mcnemar_exact_p(a_only, b_only))
+
+
+@dataclass(frozen=True, slots=True)
+class Difference:
+    """Mean paired difference mean(a − b) with a percentile-bootstrap interval over the pairs."""
+
+    value: float
+    low: float
+    high: float
+    n: int
+    confidence: float = 0.95
+
+    def __str__(self) -> str:
+        return f"{self.value:+.3g} [{self.low:+.3g}, {self.high:+.3g}] (n={self.n})"
+
+
+def paired_difference(
+    a: Sequence[float],
+    b: Sequence[float],
+    confidence: float = 0.95,
+    resamples: int = 2000,
+    seed: int = 0,
+) -> Difference:
+    """mean(a[i] − b[i]) over pairs (e.g. one method's and a baseline's latency on seed i) with a
+    percentile-bootstrap interval that resamples the pairs. Deterministic for a given ``seed``;
+    NaNs when there are no pairs."""
+    if len(a) != len(b):
+        raise ValueError(f"need paired samples, got {len(a)} and {len(b)}")
+    if not 0 < confidence < 1:
+        raise ValueError(f"confidence={confidence} must be in (0, 1)")
+    diffs = [x - y for x, y in zip(a, b, strict=True)]
+    n = len(diffs)
+    if n == 0:
+        return Difference(math.nan, math.nan, math.nan, 0, confidence)
+    rng = random.Random(seed)
+    draws = [sum(rng.choices(diffs, k=n)) / n for _ in range(resamples)]
+    alpha = (1 - confidence) / 2
+    return Difference(
+        sum(diffs) / n, percentile(draws, 100 * alpha), percentile(draws, 100 * (1 - alpha)), n, confidence
+    )

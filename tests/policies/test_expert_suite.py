@@ -8,6 +8,7 @@ import pytest
 
 from roboassist_vla.data.collection import RecordConfig, expert_class, make_env
 from roboassist_vla.data.experts.rollout import run_expert_episode
+from roboassist_vla.eval.errors import EvalConfigError
 from roboassist_vla.eval.expert_suite import ExpertSuiteConfig, run_suite, write_report
 from roboassist_vla.policies.errors import PolicyConfigError
 from roboassist_vla.scripts.eval import main as eval_main
@@ -47,7 +48,7 @@ def test_suite_counts_success_with_the_envs_predicate_and_writes_report_and_plot
 
 
 def test_bad_suite_and_expert_are_one_line_errors():
-    with pytest.raises(PolicyConfigError, match="suite='nope'"):
+    with pytest.raises(EvalConfigError, match="suite='nope'"):
         eval_main(["--suite=nope"])
     with pytest.raises(PolicyConfigError, match="experts='grasp_teapot'"):
         ExpertSuiteConfig(experts=["grasp_teapot"])
