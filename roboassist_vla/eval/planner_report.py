@@ -1,14 +1,11 @@
-"""Markdown report and SVG plot of planner-benchmark cells (pure Python: no plotting library).
-
-matplotlib is not installed in this environment, so the plot is written as a small standalone SVG
-(bars with 95 % interval whiskers), which any browser or markdown viewer renders.
-"""
+"""Markdown report and matplotlib plot of planner-benchmark cells."""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from html import escape
+
+from matplotlib.figure import Figure
 
 from roboassist_vla.eval.planner_benchmark import FSM, FULL, RESIDUAL, ScenarioResult
 from roboassist_vla.eval.statistics import Ratio, Summary
@@ -135,70 +132,48 @@ def markdown(cells: Sequence[ScenarioResult], command: str, preamble: Sequence[s
     return "\n".join(lines)
 
 
-def svg_plot(cells: Sequence[ScenarioResult]) -> str:
-    """Per cell: success rates with Wilson intervals, and RoboAssist / FullReplan ratios with bootstrap
-    intervals (latency, post-update tokens, re-planned tasks; 1 = no saving)."""
-    colors = {RESIDUAL: "#1f77b4", FULL: "#ff7f0e", "Reactive agent": "#2ca02c", FSM: "#7f7f7f"}
+def plot(cells: Sequence[ScenarioResult]) -> Figure:
+    """Per cell (one row): success rates with 95% Wilson intervals (left), and RoboAssist / FullReplan
+    ratios with paired 95% bootstrap intervals (right: latency, post-update tokens, re-planned tasks;
+    1 = no saving). Save it with :func:`roboassist_vla.eval.figures.save_figure`."""
     ratio_keys = ("latency_s", "post_update_tokens", "post_update_replanned_tasks")
-    panel_w, panel_h, top, left = 300, 190, 40, 50
-    width = left + 2 * panel_w + 40
-    height = top + len(cells) * (panel_h + 50) + 40
-    out = [
-        f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" '
-        'font-family="sans-serif" font-size="11">',
-        f'<rect width="{width}" height="{height}" fill="white"/>',
-        f'<text x="{left}" y="20" font-size="13">success [95% Wilson] (left); RoboAssist / FullReplan, '
-        "paired 95% bootstrap (right)</text>",
-    ]
-
-    def bars(x0: float, y0: float, values: list[tuple[str, float, float, float, str]], vmax: float) -> None:
-        out.append(
-            f'<line x1="{x0}" y1="{y0 + panel_h}" x2="{x0 + panel_w - 20}" y2="{y0 + panel_h}" '
-            'stroke="black"/>'
+    fig = Figure(figsize=(10, 2.8 * max(len(cells), 1)))
+    axes = fig.subplots(max(len(cells), 1), 2, squeeze=False)
+    for (ax_rate, ax_ratio), cell in zip(axes, cells, strict=False):
+        reps = list(cell.reports.values())
+        ax_rate.bar(
+            range(len(reps)),
+            [r.success_rate for r in reps],
+            yerr=[[r.success_rate - r.ci_low for r in reps], [r.ci_high - r.success_rate for r in reps]],
+            capsize=3,
+            color=[f"C{i}" for i in range(len(reps))],
         )
-        out.append(f'<line x1="{x0}" y1="{y0}" x2="{x0}" y2="{y0 + panel_h}" stroke="black"/>')
-        for tick in (0.0, 0.5, 1.0):
-            y = y0 + panel_h * (1 - tick / vmax)
-            out.append(f'<text x="{x0 - 6}" y="{y + 4}" text-anchor="end">{tick:g}</text>')
-            out.append(f'<line x1="{x0}" y1="{y}" x2="{x0 + panel_w - 20}" y2="{y}" stroke="#ddd"/>')
-        bw = (panel_w - 40) / max(len(values), 1)
-        for i, (label, v, lo, hi, color) in enumerate(values):
-            x = x0 + 10 + i * bw
-            if math.isnan(v):
-                out.append(
-                    f'<text x="{x + bw / 2 - 4}" y="{y0 + panel_h - 4}" text-anchor="middle">N/A</text>'
-                )
-            else:
-                y = y0 + panel_h * (1 - v / vmax)
-                out.append(
-                    f'<rect x="{x}" y="{y}" width="{bw - 8}" height="{y0 + panel_h - y}" fill="{color}"/>'
-                )
-                cx, ylo, yhi = (
-                    x + (bw - 8) / 2,
-                    y0 + panel_h * (1 - lo / vmax),
-                    y0 + panel_h * (1 - hi / vmax),
-                )
-                out.append(f'<line x1="{cx}" y1="{ylo}" x2="{cx}" y2="{yhi}" stroke="black"/>')
-                out.append(f'<text x="{cx}" y="{y - 3}" text-anchor="middle">{v:.2f}</text>')
-            out.append(
-                f'<text x="{x + (bw - 8) / 2}" y="{y0 + panel_h + 14}" '
-                f'text-anchor="middle">{escape(label)}</text>'
-            )
-
-    for row, cell in enumerate(cells):
-        y0 = top + 20 + row * (panel_h + 50)
-        out.append(f'<text x="{left}" y="{y0 - 6}" font-size="12">{escape(cell_title(cell))}</text>')
-        success = [
-            (m.split(" ")[0], rep.success_rate, rep.ci_low, rep.ci_high, colors.get(m, "#999"))
-            for m, rep in cell.reports.items()
-        ]
-        bars(left, y0, success, 1.0)
+        ax_rate.set_xticks(range(len(reps)), [r.method.split(" (")[0] for r in reps], fontsize=8)
+        ax_rate.set_ylim(0, 1.05)
+        ax_rate.set_ylabel("success [95% Wilson]", fontsize=8)
+        ax_rate.set_title(cell_title(cell), fontsize=9)
         vs = cell.ratios[f"{RESIDUAL} / {FULL}"]
-        ratios = [
-            (k.replace("post_update_", "").replace("_", " ").replace("replanned tasks", "tasks"),
-             vs[k].value, vs[k].low, vs[k].high, colors[RESIDUAL])
+        values = [vs[k] for k in ratio_keys]
+        ax_ratio.bar(
+            range(len(values)),
+            [0.0 if math.isnan(v.value) else v.value for v in values],
+            yerr=[
+                [0.0 if math.isnan(v.value) else v.value - v.low for v in values],
+                [0.0 if math.isnan(v.value) else v.high - v.value for v in values],
+            ],
+            capsize=3,
+            color="C0",
+        )
+        for i, v in enumerate(values):
+            ax_ratio.text(
+                i, 0.02, "N/A" if math.isnan(v.value) else f"{v.value:.2f}", ha="center", fontsize=8
+            )
+        ax_ratio.axhline(1.0, color="grey", lw=0.8, ls="--")
+        labels = [
+            k.replace("post_update_", "").replace("_", " ").replace("replanned tasks", "tasks")
             for k in ratio_keys
-        ]  # fmt: skip
-        bars(left + panel_w + 20, y0, ratios, 1.2)
-    out.append("</svg>")
-    return "\n".join(out)
+        ]
+        ax_ratio.set_xticks(range(len(values)), labels, fontsize=8)
+        ax_ratio.set_ylabel("RoboAssist / FullReplan", fontsize=8)
+        ax_ratio.set_title("paired 95% bootstrap", fontsize=9)
+    return fig

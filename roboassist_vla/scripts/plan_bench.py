@@ -5,7 +5,8 @@ episodes of each scenario (``--scenario=all`` or one of ``roboassist_vla.planner
 with one backend (``--backend.type=deterministic|llm``, ``--backend.base_url=...``), the explicit
 latency model (``--latency.*``) and, optionally, the simulated planner-error model
 (``--planner_error.p_task=0.03``; then every scenario is also run with it off). Writes
-``report.md``, ``plot.svg`` and ``results.json`` under ``--output_dir`` and prints the report.
+``report.md``, ``plot.png`` / ``plot.svg`` and ``results.json`` under ``--output_dir`` and prints the
+report.
 
     roboassist plan-bench --scenario=request_order_later --episodes=1000 --workers=2
     roboassist plan-bench --scenario=request_order_later --anticipation_stages=1   # a 1-stage window
@@ -95,8 +96,9 @@ def run(cfg: PlanBenchConfig, command: str) -> str:
     """Run every requested cell, write the report files, return the markdown."""
     from tqdm import tqdm
 
+    from roboassist_vla.eval.figures import save_figure
     from roboassist_vla.eval.planner_benchmark import METHODS, BenchmarkSetup, run_scenario
-    from roboassist_vla.eval.planner_report import markdown, svg_plot
+    from roboassist_vla.eval.planner_report import markdown, plot
     from roboassist_vla.planner.agent_state import AgentConfig
     from roboassist_vla.planner.backends.config import make_backend
     from roboassist_vla.planner.scenarios import SCENARIOS
@@ -152,7 +154,7 @@ def run(cfg: PlanBenchConfig, command: str) -> str:
     out = Path(cfg.output_dir)
     out.mkdir(parents=True, exist_ok=True)
     (out / "report.md").write_text(text + "\n", encoding="utf-8")
-    (out / "plot.svg").write_text(svg_plot(cells), encoding="utf-8")
+    save_figure(plot(cells), out, "plot")
     data = [asdict(c) for c in cells]
     (out / "results.json").write_text(json.dumps(data, indent=1, default=str), encoding="utf-8")
     return text
@@ -204,5 +206,5 @@ def main(argv: Sequence[str] | None = None) -> int:
     output_dir("output_dir", cfg.output_dir)  # before the benchmark, not after its minutes
     text = run(cfg, " ".join(["roboassist plan-bench", *args]))
     print(text)
-    print(f"\nwrote {Path(cfg.output_dir) / 'report.md'}, plot.svg, results.json")
+    print(f"\nwrote {Path(cfg.output_dir) / 'report.md'}, plot.png, plot.svg, results.json")
     return 0

@@ -33,7 +33,8 @@ def test_plan_bench_writes_report_plot_and_paired_ratios(tmp_path: Path) -> None
     assert "request_order_later — planner errors off" in report
     assert "request_order_later — planner errors p_task=0.05" in report  # on and off in one run
     assert "k* after the first pending task" in report and "Command: `roboassist plan-bench" in report
-    ET.fromstring((out / "plot.svg").read_text())  # well-formed SVG
+    ET.fromstring((out / "plot.svg").read_text())  # well-formed SVG (matplotlib's)
+    assert (out / "plot.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     cells = json.loads((out / "results.json").read_text())
     assert [c["setup"]["errors"]["p_task"] for c in cells] == [0.0, 0.05]
     for cell in cells:
