@@ -8,6 +8,7 @@ when a temporary folder can be made in its nearest existing ancestor.
 
 from __future__ import annotations
 
+import argparse
 import os
 import tempfile
 from collections.abc import Sequence
@@ -89,6 +90,8 @@ def parse_config[T](config_class: type[T], args: Sequence[str] | None, prog: str
     check_command_line(args)
     try:
         return draccus.parse(config_class, args=args, prog=prog, exit_on_error=False)
+    except argparse.ArgumentError as err:  # e.g. a flag given without its value: ``--quick``
+        raise UsageError(str(err)) from None
     except draccus.utils.DraccusException as err:
         if isinstance(err, draccus.utils.ParsingError):
             raise

@@ -39,6 +39,8 @@ PAPER_SUITES: dict[str, Callable[[Any, SuiteRun], SuiteReport]] = {
     safety.NAME: safety.run,
 }
 SUITES = ("experts", *PAPER_SUITES, "all")
+#: Switches that may be given bare (``--quick``), as the README writes them; draccus wants a value.
+SWITCHES = ("--quick", "--with_experts")
 QUICK_EXPERT_EPISODES = 5
 
 
@@ -100,7 +102,8 @@ def run(cfg: EvalConfig, command: str) -> list[SuiteReport]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = list(sys.argv[1:] if argv is None else argv)
-    cfg = parse_config(EvalConfig, args, "roboassist eval")
+    flags = [f"{a}=true" if a in SWITCHES else a for a in args]
+    cfg = parse_config(EvalConfig, flags, "roboassist eval")
     output_dir("output_dir", cfg.output_dir)
     reports = run(cfg, " ".join(["roboassist eval", *args]))
     if len(reports) == 1:

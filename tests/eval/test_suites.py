@@ -30,16 +30,10 @@ def _check_outputs(folder, figures: list[str]) -> str:
 @pytest.mark.parametrize("suite", list(SYMBOLIC))
 def test_symbolic_suite_writes_report_figures_and_rows(suite, tmp_path):
     methods, figures, paper = SYMBOLIC[suite]
+    # single_object also checks the bare --quick switch (its quick_episodes), the others --<suite>.episodes.
+    n = ["--quick", f"--{suite}.quick_episodes=2"] if suite == "single_object" else [f"--{suite}.episodes=2"]
     assert (
-        eval_main(
-            [
-                f"--suite={suite}",
-                f"--output_dir={tmp_path}",
-                f"--{suite}.episodes=2",
-                "--workers=1",
-                "--progress=false",
-            ]
-        )
+        eval_main([f"--suite={suite}", f"--output_dir={tmp_path}", *n, "--workers=1", "--progress=false"])
         == 0
     )
     rows = _rows(tmp_path / suite)
@@ -89,7 +83,14 @@ def test_safety_suite_writes_profile_protection_and_response_times(tmp_path):
     assert "20.11 ms" in report and "4.833 s" in report and "not yet run: physical" in report
 
 
-def test_bad_suite_is_one_line_error(capsys):
-    assert cli_main(["eval", "--suite=nope"]) == 1
+@pytest.mark.parametrize(
+    ("argv", "code", "says"),
+    [
+        (["--suite=nope"], 1, "suite='nope': expected one of"),
+        (["--workers"], 2, "argument --workers: expected one argument"),  # no value: a usage error
+    ],
+)
+def test_bad_flags_are_one_line_errors(argv, code, says, capsys):
+    assert cli_main(["eval", *argv]) == code
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("roboassist eval: error: suite='nope': expected one of")
+    assert len(err) == 1 and err[0].startswith(f"roboassist eval: error: {says}"), err

@@ -55,21 +55,23 @@ def _mean_sd(values: dict[int, float], fmt: str) -> str:
 
 
 def interval_statement(by) -> str:
-    """Whether RoboAssist's success interval excludes FullReplan's and the Reactive agent's, plainly."""
+    """Whether RoboAssist's success interval excludes FullReplan's and the Reactive agent's, plainly;
+    where it does not, on how many paired seeds the two differ at all (why the intervals overlap)."""
     ours = success_of(by[RESIDUAL])
     parts = []
     for b in (FULL, REACTIVE):
         other = success_of(by[b])
+        span = f"RoboAssist's interval [{100 * ours.low:.1f}, {100 * ours.high:.1f}]"
+        theirs = f"{b}'s [{100 * other.low:.1f}, {100 * other.high:.1f}]"
         if ours.low > other.high:
-            parts.append(
-                f"RoboAssist's interval [{100 * ours.low:.1f}, {100 * ours.high:.1f}] lies above "
-                f"{b}'s [{100 * other.low:.1f}, {100 * other.high:.1f}]: excluded"
-            )
-        else:
-            parts.append(
-                f"RoboAssist's interval [{100 * ours.low:.1f}, {100 * ours.high:.1f}] does **not** exclude "
-                f"{b}'s [{100 * other.low:.1f}, {100 * other.high:.1f}]"
-            )
+            parts.append(f"{span} lies above {theirs}: excluded")
+            continue
+        seeds = sorted(set(by[RESIDUAL]) & set(by[b]))
+        differ = sum(bool(by[RESIDUAL][s]["success"]) != bool(by[b][s]["success"]) for s in seeds)
+        parts.append(
+            f"{span} does **not** exclude {theirs}: the two differ on {differ} of {len(seeds)} paired seeds "
+            "(their failure reasons are listed below)"
+        )
     return "; ".join(parts) + "."
 
 
