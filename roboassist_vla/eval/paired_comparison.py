@@ -16,8 +16,10 @@ from roboassist_vla.eval.statistics import mcnemar_exact, paired_difference, pai
 ALPHA = 0.05
 
 
-def success_line(a: str, b: str, a_ok: Mapping[int, bool], b_ok: Mapping[int, bool]) -> str:
-    """Markdown bullet comparing the success of ``a`` and ``b`` (seed → success) on common seeds."""
+def success_line(
+    a: str, b: str, a_ok: Mapping[int, bool], b_ok: Mapping[int, bool], what: str = "success"
+) -> str:
+    """Markdown bullet comparing ``what`` (a success, seed → bool) of ``a`` and ``b`` on common seeds."""
     seeds = sorted(set(a_ok) & set(b_ok))
     test = mcnemar_exact([a_ok[s] for s in seeds], [b_ok[s] for s in seeds])
     ka, kb = test.a_only + test.both, test.b_only + test.both
@@ -26,7 +28,7 @@ def success_line(a: str, b: str, a_ok: Mapping[int, bool], b_ok: Mapping[int, bo
     else:
         verdict = f"no significant difference between {a} and {b} at n={len(seeds)}"
     return (
-        f"- success, {a} vs {b} on the same {len(seeds)} seeds: {ka} vs {kb}; {a} only {test.a_only}, "
+        f"- {what}, {a} vs {b} on the same {len(seeds)} seeds: {ka} vs {kb}; {a} only {test.a_only}, "
         f"{b} only {test.b_only}; exact McNemar p = {test.p_value:.3g} → {verdict}"
     )
 

@@ -30,7 +30,7 @@ from roboassist_vla.eval.suites.base import (
     write_report,
 )
 from roboassist_vla.eval.suites.symbolic_rows import SymbolicSuiteConfig, setup, symbolic_row
-from roboassist_vla.eval.suites.symbolic_tables import (
+from roboassist_vla.eval.suites.tables import (
     Rows,
     by_method,
     cell,

@@ -31,9 +31,9 @@ from roboassist_vla.eval.errors import EvalConfigError
 from roboassist_vla.eval.figures import rate_bars, save_figure
 from roboassist_vla.eval.paired_comparison import success_line
 from roboassist_vla.eval.safety_trials import navigation_approach, vlm_dart_trial
-from roboassist_vla.eval.statistics import summarize, wilson_interval
+from roboassist_vla.eval.statistics import summarize
 from roboassist_vla.eval.suites.base import SuiteConfig, SuiteReport, SuiteRun, header, write_report
-from roboassist_vla.eval.suites.symbolic_tables import by_method, cell
+from roboassist_vla.eval.suites.tables import by_method, cell, success_of
 from roboassist_vla.perception.interaction_classifier.frames import CameraFrameSource
 from roboassist_vla.runtime import safety_scenarios as sc
 from roboassist_vla.runtime.supervised_control import SupervisedEnv
@@ -185,7 +185,7 @@ def run(cfg: SafetySuiteConfig, ctx: SuiteRun) -> SuiteReport:
     lines = header("Cross-layer safety (paper Fig. embodiment)", ctx, seeds, [STATUS, NOT_RUN])
 
     profiles = by[PROFILE]
-    kept_out = wilson_interval(sum(r["success"] for r in profiles.values()), len(profiles))
+    kept_out = success_of(profiles)
     lines += ["## (a) L1 navigation profile", ""]
     lines += [
         f"{len(profiles)} seeded approach(es) at 0.5 m/s towards a 0.5 m disc Ω_op 3 m ahead: pelvis kept "
@@ -194,34 +194,21 @@ def run(cfg: SafetySuiteConfig, ctx: SuiteRun) -> SuiteReport:
         "The paper shows one recorded profile (no number).",
         "",
     ]
-    blind = {m: {s: r for s, r in by[m].items() if not r["visible"]} for m in (L3_OFF, L3_ON)}
+    # Each contact's point is drawn by the seed, so a seed is blind (no camera sees it) in both arms.
+    groups = {
+        "blind zone": {m: {s: r for s, r in by[m].items() if not r["visible"]} for m in (L3_OFF, L3_ON)},
+        "all contacts": {m: by[m] for m in (L3_OFF, L3_ON)},
+    }
+    protection = {g: {m: success_of(rows) for m, rows in arms.items()} for g, arms in groups.items()}
     lines += ["## (b) Protective response to close-range contact, L3 off vs on", ""]
     lines += ["| contacts | L3 off, ours | L3 on, ours | paper L3 off → on |", "|---|---|---|---|"]
-    for label, group in (
-        ("in the cameras' blind zones", blind),
-        ("every seeded contact", {m: by[m] for m in (L3_OFF, L3_ON)}),
-    ):
-        off, on = (
-            wilson_interval(sum(r["success"] for r in g.values()), len(g))
-            for g in (group[L3_OFF], group[L3_ON])
-        )
-        lines.append(
-            f"| {label} | {cell(off)} | {cell(on)} | {paper.BLIND_ZONE_PROTECTED['L3 off']} → "
-            f"{paper.BLIND_ZONE_PROTECTED['L3 on']} |"
-        )
-    ok = {m: {s: bool(r["success"]) for s, r in g.items()} for m, g in blind.items()}
-    lines += [
-        "",
-        success_line(L3_ON, L3_OFF, ok[L3_ON], ok[L3_OFF]).replace(
-            "success", "protection (blind contacts)", 1
-        ),
-    ]
-    every = {m: {s: bool(r["success"]) for s, r in by[m].items()} for m in (L3_OFF, L3_ON)}
-    lines += [
-        success_line(L3_ON, L3_OFF, every[L3_ON], every[L3_OFF]).replace(
-            "success", "protection (every contact)", 1
-        )
-    ]
+    refs = f"{paper.BLIND_ZONE_PROTECTED['L3 off']} → {paper.BLIND_ZONE_PROTECTED['L3 on']}"
+    for g, cells in protection.items():
+        lines.append(f"| {g} | {cell(cells[L3_OFF])} | {cell(cells[L3_ON])} | {refs} |")
+    lines.append("")
+    for g, arms in groups.items():
+        ok = {m: {s: bool(r["success"]) for s, r in rows.items()} for m, rows in arms.items()}
+        lines.append(success_line(L3_ON, L3_OFF, ok[L3_ON], ok[L3_OFF], f"protection ({g})"))
     lines += ["", "## (c) Trigger-to-response time, each pathway on its own trigger", ""]
     lines += ["| pathway | ours (simulated time) | paper (hardware) |", "|---|---|---|"]
     lines.append(f"| force (L3 e^F, 320 N spike) | {_latency_cell(by[FORCE])} | {paper.FORCE_RESPONSE_MS} |")
@@ -265,17 +252,8 @@ def run(cfg: SafetySuiteConfig, ctx: SuiteRun) -> SuiteReport:
         ax.set_ylabel(ylabel)
     ax_d.set_title("(a) clearance to Ω_op", fontsize=9)
     ax_v.legend(fontsize=7)
-    groups = ["blind zone", "all contacts"]
-    series = {
-        "L3 off": [
-            wilson_interval(sum(r["success"] for r in g.values()), len(g))
-            for g in (blind[L3_OFF], by[L3_OFF])
-        ],
-        "L3 on": [
-            wilson_interval(sum(r["success"] for r in g.values()), len(g)) for g in (blind[L3_ON], by[L3_ON])
-        ],
-    }
-    rate_bars(ax_b, groups, series, {k: [v, None] for k, v in paper.BLIND_ZONE_PROTECTED.items()})
+    series = {arm: [protection[g][m] for g in groups] for arm, m in (("L3 off", L3_OFF), ("L3 on", L3_ON))}
+    rate_bars(ax_b, list(groups), series, {k: [v, None] for k, v in paper.BLIND_ZONE_PROTECTED.items()})
     ax_b.set_ylabel("protected, % (95% Wilson)")
     ax_b.set_title("(b) protective response", fontsize=9)
     names = [FORCE, *(vlm_method(d) for d in cfg.vlm_delays_s)]
@@ -295,7 +273,8 @@ def run(cfg: SafetySuiteConfig, ctx: SuiteRun) -> SuiteReport:
     figures = save_figure(fig, ctx.folder, "safety")
     lines += ["", "Figure: `safety.png` / `safety.svg`."]
     headline = [
-        f"blind-zone protection L3 off {cell(series['L3 off'][0])} → on {cell(series['L3 on'][0])}",
+        f"blind-zone protection L3 off {cell(protection['blind zone'][L3_OFF])} → on "
+        f"{cell(protection['blind zone'][L3_ON])}",
         f"force pathway {_latency_cell(by[FORCE])}",
     ] + [f"{vlm_method(d)}: {_latency_cell(by[vlm_method(d)])}" for d in cfg.vlm_delays_s]
     return SuiteReport(NAME, write_report(ctx, lines), figures, len(rows), headline)

@@ -1,4 +1,5 @@
-"""Markdown tables the symbolic suites share: success per method beside the paper's, failures."""
+"""Markdown tables the suites share: rows by method and seed, rates with Wilson intervals beside the
+paper's, failure reasons."""
 
 from __future__ import annotations
 
