@@ -9,6 +9,7 @@ file already holds; rows from other settings are refused rather than mixed into 
 
 from __future__ import annotations
 
+import gc
 import json
 import multiprocessing
 from collections.abc import Callable, Sequence
@@ -83,8 +84,14 @@ def run_rows(
             bar.update(1)
 
         if workers == 1 or len(todo) <= 1:
-            for job in todo:
-                keep(job, run(*job))
+            # The CLI's imports (torch, lerobot) leave a large heap; frozen, it is not walked again by
+            # the full collection each symbolic episode runs first (0.5 s there instead of ~1 ms).
+            gc.freeze()
+            try:
+                for job in todo:
+                    keep(job, run(*job))
+            finally:
+                gc.unfreeze()
         else:
             context = multiprocessing.get_context("spawn")
             with ProcessPoolExecutor(min(workers, len(todo)), mp_context=context) as pool:
