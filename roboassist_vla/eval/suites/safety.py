@@ -170,6 +170,55 @@ def _latency_cell(rows) -> str:
     return f"{s.mean:.1f} ± {s.sd:.1f} ms (p95 {s.p95:.1f}; {s.n}/{len(rows)} responded)"
 
 
+def _figure(by: dict, protection: dict, profile_seeds: list[int], delays: list[float]) -> Figure:
+    """Fig. embodiment: (a) d_t, α and speeds along the approaches, (b) protection L3 off vs on,
+    (c) mean response time per pathway (log scale), each with the paper's value."""
+    profiles = by[PROFILE]
+    fig = Figure(figsize=(12, 3.6))
+    ax_d, ax_a, ax_v, ax_b, ax_t = fig.subplots(1, 5, gridspec_kw={"width_ratios": [1, 1, 1.2, 1.2, 1.2]})
+    for s, r in profiles.items():
+        p = r["profile"]
+        ax_d.plot(p["t_s"], p["d_m"], label=f"seed {s}")
+        ax_a.plot(p["t_s"], p["alpha"])
+        ax_v.plot(p["t_s"], p["v_cmd_mps"], label="commanded" if s == profile_seeds[0] else None)
+        ax_v.plot(
+            p["t_s"],
+            p["v_base_mps"],
+            alpha=0.5,
+            lw=0.8,
+            label="measured base" if s == profile_seeds[0] else None,
+        )
+    p0 = profiles[profile_seeds[0]]["profile"]
+    ax_v.plot(p0["t_s"], p0["v_nom_mps"], "k--", lw=0.8, label="nominal")
+    ax_d.axhline(0, color="red", lw=0.8)
+    for ax, ylabel in ((ax_d, "d_t, m"), (ax_a, "α"), (ax_v, "forward speed, m/s")):
+        ax.set_xlabel("t, s")
+        ax.set_ylabel(ylabel)
+    ax_d.set_title("(a) clearance to Ω_op", fontsize=9)
+    ax_v.legend(fontsize=7)
+    series = {
+        arm: [protection[g][m] for g in protection] for arm, m in (("L3 off", L3_OFF), ("L3 on", L3_ON))
+    }
+    rate_bars(ax_b, list(protection), series, {k: [v, None] for k, v in paper.BLIND_ZONE_PROTECTED.items()})
+    ax_b.set_ylabel("protected, % (95% Wilson)")
+    ax_b.set_title("(b) protective response", fontsize=9)
+    names = [FORCE, *(vlm_method(d) for d in delays)]
+    means = [
+        summarize([r["latency_ms"] for r in by[m].values() if r["latency_ms"] is not None]).mean
+        for m in names
+    ]
+    labels = ["force"] + [f"VLM {d:g} s" for d in delays]
+    ax_t.bar(labels, means)
+    ax_t.plot(["force"], [paper.FORCE_RESPONSE_MS.value], "kD", label="paper")
+    ax_t.axhline(paper.VLM_RESPONSE_S.value * 1e3, color="k", ls="--", lw=0.8, label="paper VLM 4.833 s")
+    ax_t.set_yscale("log")
+    ax_t.set_ylabel("trigger → response, ms (log)")
+    ax_t.set_title("(c) response time", fontsize=9)
+    ax_t.legend(fontsize=7)
+    fig.suptitle("cross-layer safety — MuJoCo physics (VLM = oracle with a set delay)", fontsize=9)
+    return fig
+
+
 def run(cfg: SafetySuiteConfig, ctx: SuiteRun) -> SuiteReport:
     seeds = cfg.seeds(ctx.quick)
     profile_seeds = list(
@@ -230,46 +279,7 @@ def run(cfg: SafetySuiteConfig, ctx: SuiteRun) -> SuiteReport:
         "hazard that persists that long; that trigger is not built, so no cell here stands for it.",
     ]
 
-    fig = Figure(figsize=(12, 3.6))
-    ax_d, ax_a, ax_v, ax_b, ax_t = fig.subplots(1, 5, gridspec_kw={"width_ratios": [1, 1, 1.2, 1.2, 1.2]})
-    for s, r in profiles.items():
-        p = r["profile"]
-        ax_d.plot(p["t_s"], p["d_m"], label=f"seed {s}")
-        ax_a.plot(p["t_s"], p["alpha"])
-        ax_v.plot(p["t_s"], p["v_cmd_mps"], label="commanded" if s == profile_seeds[0] else None)
-        ax_v.plot(
-            p["t_s"],
-            p["v_base_mps"],
-            alpha=0.5,
-            lw=0.8,
-            label="measured base" if s == profile_seeds[0] else None,
-        )
-    p0 = profiles[profile_seeds[0]]["profile"]
-    ax_v.plot(p0["t_s"], p0["v_nom_mps"], "k--", lw=0.8, label="nominal")
-    ax_d.axhline(0, color="red", lw=0.8)
-    for ax, ylabel in ((ax_d, "d_t, m"), (ax_a, "α"), (ax_v, "forward speed, m/s")):
-        ax.set_xlabel("t, s")
-        ax.set_ylabel(ylabel)
-    ax_d.set_title("(a) clearance to Ω_op", fontsize=9)
-    ax_v.legend(fontsize=7)
-    series = {arm: [protection[g][m] for g in groups] for arm, m in (("L3 off", L3_OFF), ("L3 on", L3_ON))}
-    rate_bars(ax_b, list(groups), series, {k: [v, None] for k, v in paper.BLIND_ZONE_PROTECTED.items()})
-    ax_b.set_ylabel("protected, % (95% Wilson)")
-    ax_b.set_title("(b) protective response", fontsize=9)
-    names = [FORCE, *(vlm_method(d) for d in cfg.vlm_delays_s)]
-    means = [
-        summarize([r["latency_ms"] for r in by[m].values() if r["latency_ms"] is not None]).mean
-        for m in names
-    ]
-    labels = ["force"] + [f"VLM {d:g} s" for d in cfg.vlm_delays_s]
-    ax_t.bar(labels, means)
-    ax_t.plot(["force"], [paper.FORCE_RESPONSE_MS.value], "kD", label="paper")
-    ax_t.axhline(paper.VLM_RESPONSE_S.value * 1e3, color="k", ls="--", lw=0.8, label="paper VLM 4.833 s")
-    ax_t.set_yscale("log")
-    ax_t.set_ylabel("trigger → response, ms (log)")
-    ax_t.set_title("(c) response time", fontsize=9)
-    ax_t.legend(fontsize=7)
-    fig.suptitle("cross-layer safety — MuJoCo physics (VLM = oracle with a set delay)", fontsize=9)
+    fig = _figure(by, protection, profile_seeds, cfg.vlm_delays_s)
     figures = save_figure(fig, ctx.folder, "safety")
     lines += ["", "Figure: `safety.png` / `safety.svg`."]
     headline = [
