@@ -10,8 +10,13 @@ from roboassist_vla.runtime.deployment import DeploymentResult
 
 # What this runtime does not do yet; printed in every report so that no reader mistakes it for done.
 MISSING = (
-    "grasps that hold while carried: the scripted flat claw of the surgical instrument (about half of its "
-    "turns) loses it within ~0.5 s of the lift (its per-skill env counts the lift itself as success)",
+    "grasps that hold on the walking base (`bench/deploy.py --n=20`, seeds 0-19: the gauze's edge grasp "
+    "completed 15/33 tries, the instrument's 2/22): the instrument's flat claw (about half of its turns) "
+    "loses it within ~0.5 s of the lift, the base creeps ~5 cm forward as the arm reaches out, and it "
+    "stops 2-15 cm off a work station in about a quarter of the tries",
+    "handovers that complete on the walking base (2/14 in the same run): the expert stalls over the "
+    "palm (5x), L3 latches on the arm's joint speed or oscillation (4x), the gauze falls off the "
+    "surgeon's palm after the release (3x)",
     "learned skills by default: `--skills.source=learned` runs the shipped experts, most of them below "
     "90% in their own envs, so the default is the scripted experts",
     "two-hand place and handover (drape, box): the scripted experts need the per-skill env's two-hand "
