@@ -38,9 +38,8 @@ from roboassist_vla.runtime.handover_episode import (
     HandoverReport,
     run_handover_episode,
 )
+from roboassist_vla.runtime.hazards import HAZARDS, draw_hazard
 from roboassist_vla.sim.exceptions import ConfigError
-
-HAZARDS = ("flinch", "dart", "sudden_reach")
 
 
 @dataclass
@@ -74,34 +73,6 @@ class HandoverMonitorBenchConfig:
         low, high = self.hazard_window_s
         if not 0.0 <= low <= high:
             raise ConfigError("hazard_window_s", self.hazard_window_s, "0 <= low <= high (s)")
-
-
-def draw_hazard(kind: str, rng: np.random.Generator, returns: bool) -> dict[str, object]:
-    """The surgeon's palm motion of one hazard kind (m: towards the robot's hand, sideways, up; m/s; s).
-
-    Each moves the hand fast near the robot but not into its hand: a hand that darts into a gripper a
-    few cm away hits it within one 33 ms tick, before any monitor can answer (that contact is L3's).
-    With ``returns`` the hand comes back at a calm 0.4 m/s, else it stays where the hazard left it."""
-    side = float(rng.choice([-1.0, 1.0]))
-    if kind == "flinch":  # a startle: the hand jerks back and up
-        move = (
-            -float(rng.uniform(0.04, 0.08)),
-            side * float(rng.uniform(0.03, 0.08)),
-            float(rng.uniform(0.04, 0.08)),
-        )
-        speed, hold = float(rng.uniform(1.2, 2.0)), float(rng.uniform(0.1, 0.3))
-    elif kind == "dart":  # a quick jab past the robot's hand
-        move = (
-            float(rng.uniform(0.03, 0.06)),
-            side * float(rng.uniform(0.06, 0.10)),
-            float(rng.uniform(0.0, 0.04)),
-        )
-        speed, hold = float(rng.uniform(1.5, 2.5)), 0.2
-    else:  # sudden reach: the receiving hand shoots aside and up for something else
-        move = (0.0, side * float(rng.uniform(0.15, 0.25)), float(rng.uniform(0.05, 0.15)))
-        speed, hold = float(rng.uniform(1.2, 1.8)), 0.5
-    return {"dart": move, "dart_speed_mps": speed, "dart_hold_s": hold, "return_speed_mps": 0.4,
-            "dart_returns": returns}  # fmt: skip
 
 
 def episode_config(cfg: HandoverMonitorBenchConfig, i: int) -> tuple[HandoverEpisodeConfig, str]:

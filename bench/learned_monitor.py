@@ -4,7 +4,8 @@ trigger → avoidance latency with the learned monitor in the sim loop.
 Run: ``.venv/bin/python bench/learned_monitor.py [--trials 10] [--split outputs/interaction_frames/test.npz]``
 (CPU; the split comes from ``roboassist train-monitor``; ~5 min single-threaded).
 
-1. Held-out frames (the test split: seeds disjoint from training and validation): accuracy, risk
+1. Held-out frames (the test split of the handover-expert dataset at 30 Hz: seeds disjoint from
+   training and validation): accuracy, risk
    recall and precision at the threshold stored with the weights, and the backend's per-frame
    latency (encoding + forward pass, one torch thread; median and p95, ms).
 2. In the sim loop: :func:`~roboassist_vla.runtime.safety_scenarios.hand_dart_trial` (the HandoverEnv
@@ -37,7 +38,7 @@ from roboassist_vla.perception.interaction_classifier.training import FrameSplit
 from roboassist_vla.runtime import safety_scenarios as sc
 from roboassist_vla.runtime.supervised_control import SupervisedEnv
 from roboassist_vla.safety.arbiter import Layer
-from roboassist_vla.safety.interaction_monitor import Frames, Label
+from roboassist_vla.safety.interaction_monitor import Label
 from roboassist_vla.safety.monitors.geometric import GeometricMonitor
 from roboassist_vla.safety.monitors.learned import LearnedMonitor
 
@@ -46,15 +47,12 @@ LOOP_SEEDS_START = 5000  # disjoint from every dataset split
 
 def frame_metrics(monitor: LearnedMonitor, split: FrameSplit) -> float:
     """Print the held-out frame metrics; return the p95 per-frame latency (ms)."""
-    prev_episode, labels, predicted, latency = None, [], [], []
-    for i in range(len(split)):
-        if split.episode[i] != prev_episode:
-            monitor.reset()
-            prev_episode = split.episode[i]
-        frames = Frames(split.tick[i] * 0.02, dict(zip(split.cameras, split.images[i], strict=True)))
-        a = monitor.assess(frames, None)
-        predicted.append(a.label is Label.RISK)
-        latency.append(a.latency_s * 1e3)
+    prev, labels, predicted, latency = split.previous_index(), [], [], []
+    for i in range(len(split)):  # each frame with its predecessor and the robot's ego motion, as in the loop
+        start = time.perf_counter()
+        p = monitor.p_risk(split.images[i], split.images[prev[i]], split.ego[i])
+        latency.append((time.perf_counter() - start) * 1e3)
+        predicted.append(p >= monitor.threshold)
         labels.append(bool(split.labels[i]))
     m = metrics(np.array(labels), np.array(predicted))
     lat = np.array(latency)

@@ -32,7 +32,8 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from pathlib import Path
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -66,6 +67,8 @@ class HandoverEpisodeConfig:
     # label after vlm_delay_s simulated seconds; the paper's VLM path took 4.833 s).
     monitor: str = "cascade"
     cascade_fast: str = "geometric"
+    # The learned monitor's weights file (None: the committed one).
+    learned_weights: Path | None = None
     vlm_delay_s: float = 4.8
     vlm_timeout_s: float = 6.0
     # The expert's palm speed (m/s), its own default: much slower, its phases time out before their
@@ -192,9 +195,23 @@ class _HandoverLog:
             self.renderer.close()
 
 
-def run_handover_episode(cfg: HandoverEpisodeConfig, logger: Any = None) -> HandoverReport:
+class MonitorTap(Protocol):
+    """Sees every L2 assessment of an episode (how the learned monitor's frames are recorded): the
+    episode renders ``cameras`` at ``size_hw`` (pixels) on each L2 tick and lets :meth:`wrap` wrap the
+    acting monitor, which then judges those frames with the state they were rendered from."""
+
+    cameras: tuple[str, ...]
+    size_hw: tuple[int, int]
+
+    def wrap(self, monitor: Any) -> Any: ...
+
+
+def run_handover_episode(
+    cfg: HandoverEpisodeConfig, logger: Any = None, tap: MonitorTap | None = None
+) -> HandoverReport:
     """Run the supervised handover with one flinch of the surgeon's hand; log to ``logger`` (a
-    :class:`~roboassist_vla.viz.RolloutLogger`) when given."""
+    :class:`~roboassist_vla.viz.RolloutLogger`) when given; ``tap`` (geometric monitor only: its
+    frames hook is the tap's own) sees every assessment."""
     from roboassist_vla.data.experts.handover import HandoverExpert
     from roboassist_vla.data.experts.held_object import ReleaseTiming
     from roboassist_vla.perception.interaction_classifier.frames import CameraFrameSource
@@ -209,7 +226,7 @@ def run_handover_episode(cfg: HandoverEpisodeConfig, logger: Any = None) -> Hand
     env = sc.FaultableHandoverEnv(cfg.object_class, obs_type="state", fps=cfg.fps)
     fast = cfg.cascade_fast if cfg.monitor == "cascade" else cfg.monitor
     # The geometric monitor judges privileged state: no CNN to load and no frames to render for it.
-    learned = LearnedMonitor() if fast == "learned" else None
+    learned = LearnedMonitor(cfg.learned_weights) if fast == "learned" else None
     source = timed = server = None
     if learned is not None:
         height, width, _ = learned.image_shape
@@ -221,6 +238,11 @@ def run_handover_episode(cfg: HandoverEpisodeConfig, logger: Any = None) -> Hand
     reference: Any = GeometricMonitor()
     if cfg.monitor == "cascade":
         monitor, reference, server = _cascade(cfg, env, monitor)
+    if tap is not None:
+        if cfg.monitor != "geometric":
+            raise ConfigError("handover.monitor", cfg.monitor, "'geometric' when a tap records the episode")
+        source = CameraFrameSource(env.model, tap.cameras, tap.size_hw[1], tap.size_hw[0])
+        timed, monitor = _TimedFrames(source), tap.wrap(monitor)
     sup = SupervisedEnv(
         env, safety_at_rate(cfg.fps), monitor=monitor, frames=timed, l2_rate_hz=cfg.l2_rate_hz,
         reference=reference,

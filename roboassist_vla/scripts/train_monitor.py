@@ -35,18 +35,53 @@ class TrainMonitorConfig:
     regenerate: bool = False  # re-record the splits even when their files exist
 
 
-def latency_ms(monitor, split, n: int = 200) -> dict[str, float]:
-    """Median and p95 (ms) of the monitor's own per-frame latency over the first ``n`` frames of ``split``."""
+def latency_ms(monitor, split, n: int = 300) -> dict[str, float]:
+    """Median and p95 (ms) of the monitor's encoding + forward pass over the first ``n`` frames of
+    ``split`` (each with its predecessor and ego motion)."""
+    import time
+
     import numpy as np
 
-    from roboassist_vla.safety.interaction_monitor import Frames
-
-    monitor.reset()
-    times = []
+    prev, times = split.previous_index(), []
     for i in range(min(n, len(split))):
-        frames = Frames(0.02 * i, dict(zip(split.cameras, split.images[i], strict=True)))
-        times.append(monitor.assess(frames, None).latency_s * 1e3)
+        start = time.perf_counter()
+        monitor.p_risk(split.images[i], split.images[prev[i]], split.ego[i])
+        times.append((time.perf_counter() - start) * 1e3)
     return {"median": float(np.median(times)), "p95": float(np.percentile(times, 95)), "frames": len(times)}
+
+
+def baseline(splits, max_false_alarm: float) -> dict[str, object]:
+    """The one-number baseline: mean pixel change of the wrist view, its threshold chosen on val by
+    the same rule as the CNN's, metrics on val and test."""
+    from dataclasses import asdict
+
+    import numpy as np
+
+    from roboassist_vla.perception.interaction_classifier.training import (
+        choose_threshold,
+        metrics,
+        pixel_change,
+    )
+
+    scores = {name: pixel_change(splits[name]) for name in ("val", "test")}
+    grid = np.unique(np.round(np.quantile(scores["val"], np.linspace(0.0, 1.0, 401)), 3))
+    threshold = choose_threshold(splits["val"].labels, scores["val"], max_false_alarm, grid)
+    return {
+        "score": "mean |x(t) - x(t - 1 tick)| of the right_wrist view (8-bit units)",
+        "threshold": threshold,
+        **{name: asdict(metrics(splits[name].labels, s >= threshold)) for name, s in scores.items()},
+    }
+
+
+def git_revision() -> str:
+    import subprocess
+
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10)
+        dirty = subprocess.run(["git", "status", "--porcelain"], capture_output=True, text=True, timeout=10)
+    except OSError:
+        return "unknown"
+    return out.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -90,10 +125,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     test_at_half = metrics(splits["test"].labels, p_test >= 0.5)
     torch.set_num_threads(1)
     latency = latency_ms(LearnedMonitor(cfg.output), splits["test"])
+    base = baseline(splits, cfg.train.max_false_alarm)
     report = {
         "command": " ".join(["roboassist", "train-monitor", *argv]),
+        "git_revision": git_revision(),
+        "data": "HandoverEnv at 30 Hz, the scripted handover expert under L3 + L2 (geometric monitor "
+        "acting), frames rendered each L2 tick through the frames hook, labels = the geometric monitor "
+        "on the same state; surgeon motions per seed: perception.interaction_classifier.dataset",
+        "input": "frame change over one tick per camera (pooled), the robot's right-arm velocities "
+        "(9, m/s), see model.py",
+        "threshold_rule": f"best val risk recall with val false alarms <= {cfg.train.max_false_alarm}",
         "weights": cfg.output.name,
         "n_parameters": sum(p.numel() for p in result.model.parameters()),
+        "model": result.model.config(),
         "cameras": list(data.cameras),
         "image_hw": list(size_hw),
         "threshold": result.threshold,
@@ -106,6 +150,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "val": asdict(result.val),
         "test": asdict(test),
         "test_at_threshold_0.5": asdict(test_at_half),
+        "baseline_pixel_change": base,
         "latency_ms_per_frame": {**latency, "torch_threads": 1, "cpu": platform.machine()},
         "final_train_loss": sum(result.losses[-50:]) / max(len(result.losses[-50:]), 1),
         "torch": torch.__version__,
@@ -113,10 +158,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     report_path = cfg.output.with_suffix(".json")
     write_report(report_path, report)
     print(
-        f"test (held-out seeds): accuracy {test.accuracy:.3f}, risk recall {test.risk_recall:.3f}, "
+        f"test (held-out seeds): false alarms {test.false_alarm_rate:.3f}, "
+        f"risk recall {test.risk_recall:.3f}, "
         f"precision {test.risk_precision:.3f} at threshold {result.threshold:.2f}; "
         f"latency {latency['median']:.2f} ms median, {latency['p95']:.2f} ms p95"
     )
+    b = base["test"]
+    print(f"baseline (wrist pixel change >= {base['threshold']}): test recall {b['risk_recall']:.3f}, "
+          f"false alarms {b['false_alarm_rate']:.3f}")  # fmt: skip
     print(f"weights -> {cfg.output}\nreport  -> {report_path}")
     return 0
 

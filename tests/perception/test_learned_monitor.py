@@ -1,5 +1,5 @@
-"""The learned L2 monitor: committed weights vs the geometric ground truth on fresh frames, the backend's
-interface, training that learns, and a safety core that still imports without torch."""
+"""The learned L2 monitor: committed weights vs the geometric ground truth on fresh handover episodes, the
+backend's interface, training that learns, and a safety core that still imports without torch."""
 
 from __future__ import annotations
 
@@ -10,19 +10,19 @@ import numpy as np
 import pytest
 
 from roboassist_vla.perception.interaction_classifier.config import DEFAULT_WEIGHTS, TrainConfig
-from roboassist_vla.perception.interaction_classifier.dataset import FrameDatasetConfig, sample_motion
+from roboassist_vla.perception.interaction_classifier.dataset import FrameDatasetConfig, sample_episode
 from roboassist_vla.safety.config import HandoverConfig
 from roboassist_vla.safety.exceptions import InvalidSignalError
 from roboassist_vla.safety.handover_regulator import HandoverMode, HandoverRegulator
 from roboassist_vla.safety.interaction_monitor import Frames, Label
 
-# Fresh seeds (no dataset split uses them), one per kind of surgeon motion.
-HELD_OUT_SEEDS = (3003, 3004, 3001)
-# Measured on the test split (24 held-out seeds, 174 risk frames; interaction_cnn.json): balanced
-# accuracy 0.76, risk recall 0.60. Three short episodes are a small sample, so the bounds sit well
-# below those, and above chance (balanced accuracy 0.5; recall 0.12 for a coin flipped at the risk rate).
-MIN_BALANCED_ACCURACY = 0.62
-MIN_RISK_RECALL = 0.35
+# Fresh seeds (no dataset split, no benchmark seed), one per benchmark hazard kind.
+HELD_OUT_SEEDS = (3000, 3002, 3003)
+DT_S = 1.0 / 30.0  # the handover loop's tick
+# Measured on the test split (interaction_cnn.json). Three short episodes are a small sample, so the
+# bounds sit below those, and well above chance.
+MIN_BALANCED_ACCURACY = 0.75
+MIN_RISK_RECALL = 0.6
 
 
 def test_learned_backend_import_keeps_the_safety_core_pure() -> None:
@@ -46,22 +46,25 @@ def test_committed_weights_are_small_and_self_describing() -> None:
     assert DEFAULT_WEIGHTS.with_suffix(".json").exists()
 
 
-@pytest.fixture(scope="module")
-def recorder():
-    import roboassist_vla.sim  # noqa: F401
-    from roboassist_vla.perception.interaction_classifier.dataset import EpisodeRecorder
-
+def test_splits_are_disjoint_and_never_the_benchmarks_seeds() -> None:
     cfg = FrameDatasetConfig()
-    rec = EpisodeRecorder(cfg.cameras, cfg.width, cfg.height)
-    yield rec
-    rec.close()
+    seeds = [set(cfg.split_seeds(s)) for s in ("train", "val", "test")]
+    assert not (seeds[0] & seeds[1] or seeds[0] & seeds[2] or seeds[1] & seeds[2])
+    assert not any(1000 <= s < 1100 for split in seeds for s in split)
+    with pytest.raises(ValueError, match="benchmark"):
+        FrameDatasetConfig(val_seeds=(990, 1010)).split_seeds("val")
+    assert sample_episode(7) == sample_episode(7)  # deterministic per seed
 
 
 @pytest.fixture(scope="module")
-def held_out(recorder):
-    """Freshly rendered episodes (geometric monitor in the loop), one per motion kind."""
-    assert {sample_motion(s).kind for s in HELD_OUT_SEEDS} == {"receiving", "sudden", "reach_into_path"}
-    return [recorder.run(seed, ticks_after_motion=30)[0] for seed in HELD_OUT_SEEDS]
+def held_out():
+    """Freshly recorded handover episodes (geometric monitor in the loop), one per hazard kind."""
+    import roboassist_vla.sim  # noqa: F401
+    from roboassist_vla.perception.interaction_classifier.dataset import record_episode
+
+    assert {sample_episode(s).kind for s in HELD_OUT_SEEDS} == {"dart", "flinch", "sudden_reach"}
+    cfg = FrameDatasetConfig()
+    return [record_episode(s, cfg.cameras, (cfg.height, cfg.width), keep_states=True) for s in HELD_OUT_SEEDS]
 
 
 @pytest.fixture(scope="module")
@@ -71,8 +74,8 @@ def monitor():
     return LearnedMonitor()
 
 
-def _frames(monitor, episode, i: int, dt: float = 10 / 480) -> Frames:
-    return Frames(i * dt, dict(zip(monitor.cameras, episode.images[i], strict=True)))
+def _frames(monitor, episode, i: int) -> Frames:
+    return Frames(i * DT_S, dict(zip(monitor.cameras, episode.images[i], strict=True)))
 
 
 def test_committed_weights_agree_with_the_geometric_label_on_held_out_seeds(held_out, monitor) -> None:
@@ -82,7 +85,8 @@ def test_committed_weights_agree_with_the_geometric_label_on_held_out_seeds(held
     for episode in held_out:
         monitor.reset()
         for i in range(len(episode.labels)):
-            predicted.append(monitor.assess(_frames(monitor, episode, i), None).label is Label.RISK)
+            answer = monitor.assess(_frames(monitor, episode, i), episode.states[i])
+            predicted.append(answer.label is Label.RISK)
         truth.extend(episode.labels.astype(bool))
     m = metrics(np.array(truth), np.array(predicted))
     assert m.risk_frames >= 5  # the sample holds real hazards
@@ -93,7 +97,7 @@ def test_committed_weights_agree_with_the_geometric_label_on_held_out_seeds(held
 def test_backend_obeys_the_monitor_interface(held_out, monitor) -> None:
     episode = held_out[1]
     monitor.reset()
-    a = monitor.assess(_frames(monitor, episode, 0), None)
+    a = monitor.assess(_frames(monitor, episode, 0), episode.states[0])
     assert a.source == "learned" and a.label in (Label.SAFE, Label.RISK)
     # Confidence is the softmax probability of the label answered: p(risk) ≥ threshold for risk.
     bound = monitor.threshold if a.label is Label.RISK else 1.0 - monitor.threshold
@@ -101,29 +105,32 @@ def test_backend_obeys_the_monitor_interface(held_out, monitor) -> None:
     assert a.latency_s > 0.0 and a.observed_at_s == 0.0
     # Same frames twice, same answer: the second call sees no change, as the first did.
     monitor.reset()
-    assert monitor.assess(_frames(monitor, episode, 0), None).confidence == a.confidence
+    assert monitor.assess(_frames(monitor, episode, 0), episode.states[0]).confidence == a.confidence
     with pytest.raises(InvalidSignalError, match="frames"):
-        monitor.assess(None, None)
+        monitor.assess(None, episode.states[0])
+    if monitor.uses_ego_motion:  # the robot's own velocity comes from the state: no state, no answer
+        with pytest.raises(InvalidSignalError, match="state"):
+            monitor.assess(_frames(monitor, episode, 0), None)
     image = episode.images[0][0]
     with pytest.raises(InvalidSignalError, match="right_wrist"):
-        monitor.assess(Frames(1.0, {"global": image}), None)
+        monitor.assess(Frames(1.0, {"global": image}), episode.states[0])
     with pytest.raises(InvalidSignalError, match="global"):
-        monitor.assess(Frames(1.0, {"global": image[:32], "right_wrist": image}), None)
+        monitor.assess(Frames(1.0, {"global": image[:32], "right_wrist": image}), episode.states[0])
 
 
 def test_handover_regulator_runs_on_learned_assessments(held_out, monitor) -> None:
     """The regulator takes the learned answers exactly as the geometric ones: it resumes after K fresh
-    safe ones and backs off on the first risk."""
-    cfg = HandoverConfig()
-    regulator = HandoverRegulator(cfg)
-    episode = held_out[1]  # reach_into_path
+    safe ones and backs off once the hazard starts."""
+    regulator = HandoverRegulator(HandoverConfig())
+    episode = held_out[2]  # sudden reach
+    assert episode.trigger_index is not None
     monitor.reset()
     modes = []
     for i in range(len(episode.labels)):
         frames = _frames(monitor, episode, i)
-        modes.append(regulator.step(frames.timestamp_s, monitor.assess(frames, None)).mode)
+        modes.append(regulator.step(frames.timestamp_s, monitor.assess(frames, episode.states[i])).mode)
     assert HandoverMode.NOMINAL in modes[: episode.trigger_index + 1]
-    assert HandoverMode.AVOIDING in modes[episode.trigger_index :]
+    assert HandoverMode.AVOIDING in modes[episode.trigger_index : episode.trigger_index + 4]
 
 
 def test_tiny_training_run_reduces_the_loss_deterministically(held_out) -> None:
@@ -135,9 +142,11 @@ def test_tiny_training_run_reduces_the_loss_deterministically(held_out) -> None:
         episode=np.concatenate([np.full(len(e.labels), e.seed) for e in held_out]),
         tick=np.concatenate([np.arange(len(e.labels)) for e in held_out]),
         cameras=FrameDatasetConfig().cameras,
+        ego=np.concatenate([e.ego for e in held_out]),
     )
     cfg = TrainConfig(epochs=1, batch_size=16, lr=3e-3, seed=3, threads=1, max_steps=24)
     first = train(split, split, cfg)
+    assert first.model.n_ego == 9
     assert np.mean(first.losses[-6:]) < 0.8 * np.mean(first.losses[:6])
     assert train(split, split, cfg).losses == first.losses  # same seed ⇒ same run
 

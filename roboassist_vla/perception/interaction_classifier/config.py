@@ -18,6 +18,11 @@ class TrainConfig:
     lr: float = 3e-3
     weight_decay: float = 1e-4
     seed: int = 0
-    threads: int = 2
-    pool: int = 1  # k × k mean pooling of the frame change before the network (1 = full resolution)
+    threads: int = 1
+    pool: int = 2  # k × k mean pooling of the frame change before the network (1 = full resolution)
+    widths: tuple[int, ...] = (16, 24, 32, 48)  # conv channels per stride-2 block
+    ego: bool = True  # give the network the robot's own arm velocity (model.ego_motion)
+    global_pool: str = "meanmax"  # "mean" or "meanmax" over the last feature map
+    hidden: int = 32  # hidden units of the head (0: linear)
+    max_false_alarm: float = 0.02  # validation false-alarm budget of the threshold
     max_steps: int | None = None  # stop after this many optimiser steps (smoke runs)

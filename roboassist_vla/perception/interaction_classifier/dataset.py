@@ -1,174 +1,209 @@
-"""Frame dataset for the learned L2 monitor: seeded handover episodes, labelled by the geometric monitor.
+"""Frame dataset for the learned L2 monitor: the handover expert's episodes at 30 Hz, labelled by the
+geometric monitor.
 
-Each episode is :func:`~roboassist_vla.runtime.safety_scenarios.hand_dart_trial` (the HandoverEnv at
-50 Hz: the surgeon turns and holds the right hand out, the robot's hand approaches it under the full
-supervised loop with the *geometric* L2 backend, then the surgeon's forearm and hand move) with the
-surgeon's motion drawn from the episode seed, one of three kinds (:data:`MOTIONS`):
+Each episode is :func:`~roboassist_vla.runtime.handover_episode.run_handover_episode` — the scripted
+handover expert under L3 + L2 with the *geometric* monitor acting, the same loop, rate (30 Hz) and
+classes as the benchmark ``bench/handover_monitor.py`` — with the surgeon's hand motion drawn from
+the episode seed (:func:`sample_episode`): one of
+:data:`~roboassist_vla.runtime.hazards.TRAINING_MOTIONS` (the benchmark's flinch, dart and sudden
+reach; the hand withdrawing; a slow adjustment; none) at a random moment, the hand going back to the
+receiving pose or not. The robot's own approach, release, retract and L2 avoidance are in every
+episode. The object class cycles over the five one-hand classes with the seed.
 
-* ``receiving`` — a small, slow adjustment of the receiving hand (≤ 6 cm at 0.1–0.5 m/s);
-* ``sudden`` — a dart towards the robot's hand (5–16 cm at 1.0–2.5 m/s), the paper's hazard;
-* ``reach_into_path`` — a longer reach past the handover point into the robot's arm (15–30 cm at
-  0.5–2.0 m/s).
+On every L2 tick the episode renders the global + right-wrist cameras from the same ``MjData`` the
+geometric monitor judges (the frames hook, through :class:`RecordingTap`), so each frame carries the
+ground-truth label of that instant and the robot's own arm velocity
+(:func:`~.model.ego_motion`). Splits are by seed: train, val and test seeds are disjoint, and none of
+them is a benchmark seed (1000 + i).
 
-While the handover runs, every control tick the cameras (global + right wrist) are rendered from the
-same ``MjData`` the geometric monitor judges (:class:`~.frames.CameraMonitor`), so each frame carries
-the ground-truth label of that instant. Since the monitor is in the loop, the frames also show the
-robot's own avoidance and resumption. Splits are by seed: train, val and test seeds are disjoint, so
-a test episode's scene randomisation and motion were never seen in training.
-
-Stored per split as one ``.npz``: ``images`` (N, n_cameras, H, W, 3) uint8, ``labels`` (N,) (1 = risk),
-``episode`` (N,) the seed, ``tick`` (N,) the control tick within the episode.
+Stored per split as one ``.npz``: ``images`` (N, n_cameras, H, W, 3) uint8, ``ego`` (N, 9) float32
+(m/s), ``labels`` (N,) (1 = risk), ``episode`` (N,) the seed, ``tick`` (N,) the L2 tick in the episode.
 """
 
 from __future__ import annotations
 
-import atexit
 import json
 import multiprocessing as mp
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from tqdm import tqdm
 
 from roboassist_vla.paths import outputs_root
 from roboassist_vla.perception.interaction_classifier import DEFAULT_CAMERAS
+from roboassist_vla.safety.interaction_monitor import (
+    Assessment,
+    Frames,
+    InteractionMonitor,
+    InteractionState,
+    Label,
+)
 
-MOTIONS = ("receiving", "sudden", "reach_into_path")
-MOTION_PROBABILITIES = (0.3, 0.45, 0.25)
+BENCHMARK_SEEDS = (1000, 1100)  # bench/handover_monitor.py's held-out seeds: never in a split
+MOTION_PROBABILITIES = {"flinch": 0.2, "dart": 0.2, "sudden_reach": 0.2, "withdraw": 0.15,
+                        "adjust": 0.15, "none": 0.1}  # fmt: skip
 
 
 @dataclass(frozen=True)
-class SurgeonMotion:
-    """One episode's surgeon motion: ``dart`` (m; towards the robot's hand, sideways, up, as in
-    :func:`~roboassist_vla.runtime.safety_scenarios.hand_dart_trial`), ``speed_mps``, and the tick
-    of the handover approach at which it starts."""
+class EpisodeDraw:
+    """What episode ``seed`` is: its object class, surgeon motion kind and the episode's settings."""
 
+    seed: int
     kind: str
-    dart: tuple[float, float, float]
-    speed_mps: float
-    start_tick: int
+    config: Any  # HandoverEpisodeConfig
 
 
-def sample_motion(seed: int) -> SurgeonMotion:
-    """The surgeon motion of episode ``seed`` (deterministic)."""
+def sample_episode(
+    seed: int, classes: Sequence[str] | None = None, window_s: tuple[float, float] = (0.3, 6.0)
+) -> EpisodeDraw:
+    """Episode ``seed``'s draw (deterministic): class ``classes[seed % n]``, the motion kind, its moment
+    (uniform in ``window_s`` after the handover's first tick), whether the hand goes back."""
+    from roboassist_vla.envs.in_hand import IN_HAND_CLASSES
+    from roboassist_vla.runtime.handover_episode import HandoverEpisodeConfig
+    from roboassist_vla.runtime.hazards import draw_hazard
+
+    classes = tuple(classes or IN_HAND_CLASSES)
     rng = np.random.default_rng([seed, 0x4C32])  # its own stream: the env's reset uses ``seed`` itself
-    kind = MOTIONS[int(rng.choice(len(MOTIONS), p=MOTION_PROBABILITIES))]
-    if kind == "receiving":
-        dart, speed = rng.uniform([-0.02, -0.04, -0.03], [0.05, 0.04, 0.03]), rng.uniform(0.1, 0.5)
-    elif kind == "sudden":
-        dart, speed = rng.uniform([0.05, -0.10, -0.04], [0.14, 0.10, 0.08]), rng.uniform(1.0, 2.5)
-    else:
-        dart, speed = rng.uniform([0.15, -0.12, -0.05], [0.30, 0.12, 0.05]), rng.uniform(0.5, 2.0)
-    return SurgeonMotion(kind, tuple(float(x) for x in dart), float(speed), int(rng.integers(20, 61)))
+    kinds = tuple(MOTION_PROBABILITIES)
+    kind = kinds[int(rng.choice(len(kinds), p=list(MOTION_PROBABILITIES.values())))]
+    delay = float(rng.uniform(*window_s))
+    returns = bool(rng.random() < 0.7)
+    base = HandoverEpisodeConfig(seed=seed, object_class=classes[seed % len(classes)], monitor="geometric",
+                                 timeout_s=16.0)  # fmt: skip
+    if kind == "none":
+        return EpisodeDraw(seed, kind, replace(base, hazard_delay_s=base.timeout_s + 1.0))
+    return EpisodeDraw(seed, kind, replace(base, hazard_delay_s=delay, **draw_hazard(kind, rng, returns)))
 
 
 @dataclass
 class FrameDatasetConfig:
     """Which seeds make each split, and how frames are rendered (pixels, cameras)."""
 
-    train_seeds: tuple[int, int] = (0, 96)  # [start, stop) of the seed range
-    val_seeds: tuple[int, int] = (1000, 1016)
+    train_seeds: tuple[int, int] = (0, 100)  # [start, stop) of the seed range
+    val_seeds: tuple[int, int] = (500, 524)
     test_seeds: tuple[int, int] = (2000, 2024)
     width: int = 64
     height: int = 64
     cameras: tuple[str, ...] = DEFAULT_CAMERAS
-    ticks_after_motion: int = 45  # handover ticks recorded after the motion starts (avoid, settle, resume)
-    workers: int = 2
-    output_dir: Path = field(default_factory=lambda: outputs_root() / "interaction_frames")
+    workers: int = 1
+    output_dir: Path = field(default_factory=lambda: outputs_root() / "interaction_frames_handover")
 
     def split_seeds(self, split: str) -> list[int]:
         start, stop = {"train": self.train_seeds, "val": self.val_seeds, "test": self.test_seeds}[split]
-        return list(range(start, stop))
+        seeds = list(range(start, stop))
+        clash = [s for s in seeds if BENCHMARK_SEEDS[0] <= s < BENCHMARK_SEEDS[1]]
+        if clash:
+            raise ValueError(f"{split} seeds {clash[:3]}... are the benchmark's held-out seeds")
+        return seeds
 
 
 @dataclass
 class Episode:
     seed: int
-    motion: SurgeonMotion
+    kind: str
+    object_class: str
     images: np.ndarray  # (T, n_cameras, H, W, 3) uint8
+    ego: np.ndarray  # (T, 9) float32, m/s
     labels: np.ndarray  # (T,) int8, 1 = risk (geometric)
-    trigger_index: int  # frame index of the motion's trigger tick (the last still one)
+    trigger_index: int | None  # L2 tick of the hazard's trigger (the last still tick), None: no hazard
+    delivered: bool
+    states: tuple[InteractionState, ...] = ()  # each tick's L2 state, when asked to keep them
 
 
-class EpisodeRecorder:
-    """One HandoverEnv + offscreen renderer per process; :meth:`run` records one seeded episode."""
+class _Recording(InteractionMonitor):
+    """The acting monitor, unchanged, with each call's frames, ego motion and answer kept."""
 
-    def __init__(self, cameras: Sequence[str], width: int, height: int) -> None:
-        from roboassist_vla.perception.interaction_classifier.frames import CameraFrameSource
-        from roboassist_vla.runtime import safety_scenarios as sc
+    def __init__(self, inner: InteractionMonitor, cameras: tuple[str, ...]) -> None:
+        from roboassist_vla.perception.interaction_classifier.model import ego_motion
 
-        self.env = sc.make_env()
-        self.source = CameraFrameSource(self.env.model, cameras, width, height)
+        self.inner, self.cameras, self._ego = inner, cameras, ego_motion
+        self.name = inner.name
+        self.images: list[np.ndarray] = []
+        self.ego: list[np.ndarray] = []
+        self.labels: list[bool] = []
+        self.states: list[InteractionState] = []
 
-    def run(self, seed: int, ticks_after_motion: int = 45, monitor=None):
-        """Record episode ``seed`` with ``monitor`` (an L2 backend on frames; default: the geometric
-        one) in the loop. Returns the :class:`Episode` (frames labelled by the geometric monitor on the
-        state each was rendered from, whoever was in the loop), the backend's answers, and the
-        scenario's :class:`~roboassist_vla.runtime.safety_scenarios.DartRecord`."""
-        from roboassist_vla.perception.interaction_classifier.frames import CameraMonitor
-        from roboassist_vla.runtime import safety_scenarios as sc
-        from roboassist_vla.runtime.supervised_control import SupervisedEnv
-        from roboassist_vla.safety.interaction_monitor import Label
-        from roboassist_vla.safety.monitors.geometric import GeometricMonitor
-
-        motion = sample_motion(seed)
-        geometric = GeometricMonitor()
-        camera = CameraMonitor(monitor or geometric, self.source, self.env.data, geometric, record=True)
-        sup = SupervisedEnv(self.env, monitor=camera)
-        record = sc.hand_dart_trial(
-            sup, seed=seed, approach_ticks=motion.start_tick,
-            n_ticks=motion.start_tick + ticks_after_motion, dart=motion.dart, speed_mps=motion.speed_mps,
-        )  # fmt: skip
-        history = camera.history or []
-        images = np.stack([np.stack([o.frames.images[c] for c in self.source.cameras]) for o in history])
-        labels = np.array([o.reference.label is Label.RISK for o in history], dtype=np.int8)
-        trigger = next(i for i, t in enumerate(record.ticks) if record.tick_of(t) == record.trigger_tick)
-        answers = [o.assessment for o in history]
-        return Episode(seed, motion, images, labels, trigger), answers, record
-
-    def close(self) -> None:
-        self.source.close()
-        self.env.close()
+    def assess(self, frames: Frames | None, state: InteractionState | None) -> Assessment:
+        answer = self.inner.assess(frames, state)
+        assert frames is not None  # the tap's frames hook renders on every L2 tick
+        self.images.append(np.stack([frames.images[c] for c in self.cameras]))
+        self.ego.append(self._ego(state))
+        self.labels.append(answer.label is Label.RISK)
+        self.states.append(state)
+        return answer
 
 
-_WORKER: EpisodeRecorder | None = None
+class RecordingTap:
+    """A :class:`~roboassist_vla.runtime.handover_episode.MonitorTap` that records the episode."""
+
+    def __init__(self, cameras: Sequence[str], size_hw: tuple[int, int]) -> None:
+        self.cameras, self.size_hw = tuple(cameras), size_hw
+        self.recording: _Recording | None = None
+
+    def wrap(self, monitor: InteractionMonitor) -> InteractionMonitor:
+        self.recording = _Recording(monitor, self.cameras)
+        return self.recording
 
 
-def _init_worker(cameras: Sequence[str], width: int, height: int) -> None:
-    global _WORKER
+def record_episode(
+    seed: int, cameras: Sequence[str], size_hw: tuple[int, int], keep_states: bool = False
+) -> Episode:
+    """Run and record episode ``seed`` (see the module docstring); ``keep_states``: with each tick's
+    :class:`InteractionState`."""
+    from roboassist_vla.runtime.handover_episode import run_handover_episode
+
+    draw = sample_episode(seed)
+    tap = RecordingTap(cameras, size_hw)
+    report = run_handover_episode(draw.config, tap=tap)
+    rec = tap.recording
+    assert rec is not None and rec.images, f"seed {seed}: no L2 tick recorded"
+    labels = np.array(rec.labels, dtype=np.int8)
+    return Episode(seed, draw.kind, draw.config.object_class, np.stack(rec.images), np.stack(rec.ego),
+                   labels, report.dart_trigger_tick, report.delivered,
+                   tuple(rec.states) if keep_states else ())  # fmt: skip
+
+
+_SETTINGS: tuple[tuple[str, ...], tuple[int, int]] | None = None
+
+
+def _init_worker(cameras: Sequence[str], size_hw: tuple[int, int]) -> None:
+    global _SETTINGS
     import roboassist_vla.sim  # noqa: F401  (offscreen GL before mujoco)
 
-    _WORKER = EpisodeRecorder(cameras, width, height)
-    atexit.register(_WORKER.close)  # free the GL context before interpreter teardown
+    _SETTINGS = (tuple(cameras), size_hw)
 
 
-def _record(args: tuple[int, int]) -> Episode | str:
+def _record(seed: int) -> Episode | str:
     """The episode, or the one-line reason the env could not start it (e.g. the in-hand start failed)."""
     from roboassist_vla.sim.exceptions import SimError
 
-    seed, ticks_after = args
-    assert _WORKER is not None
+    assert _SETTINGS is not None
     try:
-        return _WORKER.run(seed, ticks_after)[0]
+        return record_episode(seed, *_SETTINGS)
     except SimError as err:  # a reset the env refuses is skipped, and reported in the summary
         return f"{type(err).__name__}: {err}"
+
+
+def _episode_summary(e: Episode) -> dict[str, object]:
+    return {"kind": e.kind, "class": e.object_class, "frames": len(e.labels), "risk": int(e.labels.sum()),
+            "trigger": e.trigger_index, "delivered": e.delivered}  # fmt: skip
 
 
 def generate_split(cfg: FrameDatasetConfig, split: str) -> Path:
     """Record every episode of ``split`` into ``<output_dir>/<split>.npz`` (+ a JSON summary)."""
     seeds = cfg.split_seeds(split)
-    jobs = [(s, cfg.ticks_after_motion) for s in seeds]
-    init = (cfg.cameras, cfg.width, cfg.height)
+    init = (cfg.cameras, (cfg.height, cfg.width))
     desc = f"{split} episodes"
     if cfg.workers > 1:
-        # spawn: each worker builds its own env and GL context (neither survives a fork).
+        # spawn: each worker builds its own envs and GL contexts (neither survives a fork).
         with mp.get_context("spawn").Pool(cfg.workers, _init_worker, init) as pool:
-            results = list(tqdm(pool.imap(_record, jobs), total=len(jobs), desc=desc))
+            results = list(tqdm(pool.imap(_record, seeds), total=len(seeds), desc=desc))
     else:
         _init_worker(*init)
-        results = [_record(j) for j in tqdm(jobs, desc=desc)]
+        results = [_record(s) for s in tqdm(seeds, desc=desc)]
     episodes = [r for r in results if isinstance(r, Episode)]
     skipped = {s: r for s, r in zip(seeds, results, strict=True) if isinstance(r, str)}
     if not episodes:
@@ -178,6 +213,7 @@ def generate_split(cfg: FrameDatasetConfig, split: str) -> Path:
     np.savez(
         path,
         images=np.concatenate([e.images for e in episodes]),
+        ego=np.concatenate([e.ego for e in episodes]),
         labels=np.concatenate([e.labels for e in episodes]),
         episode=np.concatenate([np.full(len(e.labels), e.seed, np.int32) for e in episodes]),
         tick=np.concatenate([np.arange(len(e.labels), dtype=np.int32) for e in episodes]),
@@ -189,7 +225,7 @@ def generate_split(cfg: FrameDatasetConfig, split: str) -> Path:
         "frames": int(sum(len(e.labels) for e in episodes)),
         "risk_frames": int(sum(int(e.labels.sum()) for e in episodes)),
         "skipped": skipped,
-        "motions": {e.seed: asdict(e.motion) for e in episodes},
+        "episodes": {e.seed: _episode_summary(e) for e in episodes},
     }
     path.with_suffix(".json").write_text(json.dumps(summary, indent=1))
     return path

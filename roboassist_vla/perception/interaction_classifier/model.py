@@ -1,25 +1,31 @@
-"""The learned L2 monitor's network: a tiny CNN on two consecutive frames of the global + wrist cameras.
+"""The learned L2 monitor's network: a tiny CNN on two consecutive frames of the global + wrist cameras,
+with the robot's own arm velocity beside them.
 
 Why frame changes: the ground truth (:mod:`roboassist_vla.safety.monitors.geometric`) is about distance
 *and* velocity (approach speed, sudden hand motion), and a single image carries no velocity. The
-input of one observation is, per camera c, the change of its frame over one control tick
-(Δt = 20.8 ms in the sim loop):
+image input of one observation is, per camera c, the change of its frame over one control tick
+(Δt = 33 ms in the handover loop at 30 Hz):
 
     input = concat_c [ pool_k((x_c(t) − x_c(t−Δt)) / 255) ]   → (3 · n_cameras, H / k, W / k)
 
-with ``pool_k`` the mean over k × k pixel blocks (``InteractionCNN.pool``; 1 = none).
+with ``pool_k`` the mean over k × k pixel blocks (``InteractionCNN.pool``; 1 = none). The frames
+themselves are left out on purpose: with them the network memorised the training episodes'
+appearance and stayed at chance on validation seeds.
 
-The frames themselves are left out on purpose: with them (frame + change, 12 channels) the network
-memorised the training episodes' appearance (train loss 0.004) and stayed at chance on the
-validation seeds (balanced accuracy 0.58). The change carries the signal (mean |change| of the
-wrist view: 1.5 on safe frames, 3.4 on risk frames, 8-bit units), but the network still over-fits
-it after about one epoch (see the weights' JSON); pooling (k = 2) is the next thing to try.
+Why the robot's velocity (:func:`ego_motion`): most of the change in the wrist view, and much of it in
+the global view, is the robot's own arm moving (approach, release, retract, avoidance), which a
+surgeon's hand motion must be told apart from. The robot knows its arm's velocity from its joint
+encoders (forward kinematics), so the network is given it: the world-frame linear velocities (m/s)
+of the right upper arm, forearm and hand (:data:`EGO_PARTS`, the capsule midpoints of the L2 state),
+9 numbers. Nothing of the surgeon's privileged state enters.
 
 The first frame of a sequence uses itself as the previous one (a zero change, as the geometric
 monitor reports zero velocity on its first read).
 
-Network: four 3×3 conv blocks (stride 2, BatchNorm, ReLU; 16-24-32-48 channels), global average
-pooling, dropout, a linear head to two logits (safe, risk). About 28 k parameters at any input size.
+Network: four 3×3 conv blocks (stride 2, BatchNorm, ReLU; 16-24-32-48 channels), global pooling
+(mean, or mean and max: a hand moving in a small part of the view is a local change that a mean
+dilutes), the ego-motion vector appended, a hidden layer (optional), dropout, a linear head to two
+logits (safe, risk). Tens of thousands of parameters at any input size.
 """
 
 from __future__ import annotations
@@ -30,7 +36,23 @@ import numpy as np
 import torch
 from torch import nn
 
+from roboassist_vla.safety.exceptions import InvalidSignalError
+from roboassist_vla.safety.interaction_monitor import InteractionState
+
 LABELS = ("safe", "risk")
+EGO_PARTS = ("robot_right_upper_arm", "robot_right_forearm", "robot_right_hand")
+N_EGO = 3 * len(EGO_PARTS)
+
+
+def ego_motion(state: InteractionState | None) -> np.ndarray:
+    """(9,) float32: the world-frame velocities (m/s) of :data:`EGO_PARTS` in ``state``, in that order."""
+    if state is None:
+        raise InvalidSignalError("state", "the ego-motion input needs the robot's own parts; got None")
+    velocity = {part.name: part.velocity for part in state.robot}
+    missing = [name for name in EGO_PARTS if name not in velocity]
+    if missing:
+        raise InvalidSignalError("InteractionState.robot", f"no {missing} (needs {list(EGO_PARTS)})")
+    return np.concatenate([velocity[name] for name in EGO_PARTS]).astype(np.float32)
 
 
 def encode_batch(current: np.ndarray, previous: np.ndarray, pool: int = 1) -> np.ndarray:
@@ -58,7 +80,8 @@ def _block(c_in: int, c_out: int) -> nn.Sequential:
 
 
 class InteractionCNN(nn.Module):
-    """(B, 3 · n_cameras, H, W) → (B, 2) logits over :data:`LABELS`."""
+    """(B, 3 · n_cameras, H, W) frame changes [+ (B, n_ego) ego motion, m/s] → (B, 2) logits over
+    :data:`LABELS`. ``global_pool``: ``"mean"`` or ``"meanmax"``; ``hidden`` 0: a linear head."""
 
     def __init__(
         self,
@@ -66,15 +89,40 @@ class InteractionCNN(nn.Module):
         widths: tuple[int, ...] = (16, 24, 32, 48),
         dropout: float = 0.2,
         pool: int = 1,
+        n_ego: int = 0,
+        global_pool: str = "mean",
+        hidden: int = 0,
     ):
         super().__init__()
+        if global_pool not in ("mean", "meanmax"):
+            raise ValueError(f"global_pool {global_pool!r}: 'mean' or 'meanmax'")
         self.n_cameras, self.widths, self.pool = n_cameras, tuple(widths), pool
+        self.n_ego, self.global_pool, self.hidden = n_ego, global_pool, hidden
         chans = (3 * n_cameras, *widths)
         self.features = nn.Sequential(*(_block(a, b) for a, b in itertools.pairwise(chans)))
-        self.head = nn.Sequential(nn.Flatten(), nn.Dropout(dropout), nn.Linear(widths[-1], len(LABELS)))
+        width = widths[-1] * (2 if global_pool == "meanmax" else 1) + n_ego
+        # Flatten first: the same state-dict keys as weights files made before the ego input.
+        layers: list[nn.Module] = [nn.Flatten(), nn.Dropout(dropout)]
+        if hidden:
+            layers += [nn.Linear(width, hidden), nn.ReLU(inplace=True)]
+            width = hidden
+        self.head = nn.Sequential(*layers, nn.Linear(width, len(LABELS)))
 
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.head(self.features(x).mean(dim=(2, 3)))
+    def forward(self, x: torch.Tensor, ego: torch.Tensor | None = None) -> torch.Tensor:
+        f = self.features(x)
+        pooled = [f.mean(dim=(2, 3))]
+        if self.global_pool == "meanmax":
+            pooled.append(f.amax(dim=(2, 3)))
+        if self.n_ego:
+            if ego is None:
+                raise InvalidSignalError("ego", f"this network needs the robot's {self.n_ego} velocities")
+            pooled.append(ego)
+        return self.head(torch.cat(pooled, dim=1))
+
+    def config(self) -> dict[str, object]:
+        """The constructor's arguments (bar dropout), for the weights file."""
+        return {"n_cameras": self.n_cameras, "widths": list(self.widths), "pool": self.pool,
+                "n_ego": self.n_ego, "global_pool": self.global_pool, "hidden": self.hidden}  # fmt: skip
 
 
 def n_parameters(model: nn.Module) -> int:

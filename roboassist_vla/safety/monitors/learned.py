@@ -6,8 +6,10 @@ stays free of torch.
 
 Input: :class:`~roboassist_vla.safety.Frames` holding the cameras the weights were trained on (default
 ``global`` and ``right_wrist``, 64×64 RGB). The model judges the current frames together with the
-previous call's (the change between them carries the velocity the geometric ground truth uses), so the
-monitor is stateful: the previous frames are used when they are older than the current ones by at
+previous call's (the change between them carries the velocity the geometric ground truth uses) and,
+for weights trained with it, the robot's own arm velocity read from the state's robot parts (its
+proprioception: no surgeon part of the state is used), so the monitor is stateful: the previous frames
+are used when they are older than the current ones by at
 most ``max_frame_gap_s``; otherwise (first call, a gap, time running backwards at a new episode) the
 current frames stand in for them, as in training.
 
@@ -57,10 +59,10 @@ class LearnedMonitor(InteractionMonitor):
             torch.set_num_threads(threads)
 
         from roboassist_vla.perception.interaction_classifier.config import DEFAULT_WEIGHTS
-        from roboassist_vla.perception.interaction_classifier.model import encode
+        from roboassist_vla.perception.interaction_classifier.model import ego_motion, encode
         from roboassist_vla.perception.interaction_classifier.training import load_weights
 
-        self._torch, self._encode = torch, encode
+        self._torch, self._encode, self._ego_motion = torch, encode, ego_motion
         self.model, self.meta = load_weights(weights or DEFAULT_WEIGHTS)
         self.cameras: tuple[str, ...] = tuple(self.meta["cameras"])
         self.image_shape = (int(self.meta["height"]), int(self.meta["width"]), 3)
@@ -88,22 +90,31 @@ class LearnedMonitor(InteractionMonitor):
             images.append(image)
         return np.stack(images)
 
-    def p_risk(self, current: np.ndarray, previous: np.ndarray) -> float:
-        """p(risk) of stacked (n_cameras, H, W, 3) uint8 current and previous frames."""
+    @property
+    def uses_ego_motion(self) -> bool:
+        """True when the weights take the robot's arm velocity (then ``assess`` needs the state)."""
+        return bool(self.model.n_ego)
+
+    def p_risk(self, current: np.ndarray, previous: np.ndarray, ego: np.ndarray | None = None) -> float:
+        """p(risk) of stacked (n_cameras, H, W, 3) uint8 current and previous frames and, for weights
+        that use it, the (9,) ego motion (m/s, :func:`~roboassist_vla.perception.interaction_classifier.
+        model.ego_motion`)."""
         x = self._torch.from_numpy(self._encode(current, previous, self.model.pool))[None]
+        e = None if ego is None or not self.model.n_ego else self._torch.from_numpy(ego)[None]
         with self._torch.inference_mode():
-            return float(self._torch.softmax(self.model(x), dim=1)[0, 1])
+            return float(self._torch.softmax(self.model(x, e), dim=1)[0, 1])
 
     def assess(self, frames: Frames | None, state: InteractionState | None) -> Assessment:
         if frames is None:
             raise InvalidSignalError("frames", "the learned backend judges camera frames; got None")
         start = time.perf_counter()
+        ego = self._ego_motion(state) if self.model.n_ego else None  # raises on a missing state
         current = self._stack(frames)
         previous = current
         if self._last is not None and 0.0 < frames.timestamp_s - self._last[0] <= self.max_frame_gap_s:
             previous = self._last[1]
         self._last = (frames.timestamp_s, current)
-        p = self.p_risk(current, previous)
+        p = self.p_risk(current, previous, ego)
         label = Label.RISK if p >= self.threshold else Label.SAFE
         confidence = p if label is Label.RISK else 1.0 - p
         reason = f"p(risk) = {p:.3f}, threshold {self.threshold:.2f}"
