@@ -19,8 +19,9 @@ from roboassist_vla.safety.interaction_monitor import Frames, Label
 # Fresh seeds (no dataset split, no benchmark seed), one per benchmark hazard kind.
 HELD_OUT_SEEDS = (3000, 3002, 3003)
 DT_S = 1.0 / 30.0  # the handover loop's tick
-# Measured on the test split (interaction_cnn.json). Three short episodes are a small sample, so the
-# bounds sit below those, and well above chance.
+# Measured on the test split (interaction_cnn.json: balanced accuracy 0.86, risk recall 0.75) and on
+# these three episodes (0.91, 0.85 over 41 risk ticks). Three episodes are a small sample, so the
+# bounds sit below those, and well above chance (0.5; recall 0.07 for a coin flipped at the risk rate).
 MIN_BALANCED_ACCURACY = 0.75
 MIN_RISK_RECALL = 0.6
 

@@ -24,5 +24,8 @@ class TrainConfig:
     ego: bool = True  # give the network the robot's own arm velocity (model.ego_motion)
     global_pool: str = "meanmax"  # "mean" or "meanmax" over the last feature map
     hidden: int = 32  # hidden units of the head (0: linear)
+    dropout: float = 0.2
+    onset_weight: float = 1.0  # sampling weight of a risk run's first frames (training.onset_mask)
+    onset_ticks: int = 3
     max_false_alarm: float = 0.02  # validation false-alarm budget of the threshold
     max_steps: int | None = None  # stop after this many optimiser steps (smoke runs)

@@ -6,8 +6,10 @@ on that tick (:func:`~.model.ego_motion`; splits recorded without it carry an em
 
 Class balance: risk frames are a minority (the dangerous instants of each episode), so each epoch
 draws its samples with replacement, weighted 1 / (frequency of the class): the batches are balanced
-in expectation and every frame stays in play. Optimiser AdamW, cosine learning-rate decay; the
-epoch kept is the one with the best balanced accuracy on the validation seeds.
+in expectation and every frame stays in play. The first risk frames of each hazard
+(:func:`onset_mask`) weigh ``onset_weight`` times more: a hazard is caught or missed there.
+Optimiser AdamW, one-cycle learning-rate schedule; the epoch kept is the one with the best validation
+risk recall within the false-alarm budget (below).
 
 Decision threshold (:func:`choose_threshold`): the backend answers *risk* when p(risk) ≥
 ``threshold``, the value with the best *validation* risk recall among those whose validation false
@@ -155,6 +157,18 @@ def choose_threshold(labels: np.ndarray, score: np.ndarray, max_false_alarm: flo
     return float(grid[np.flatnonzero(ok & (recall_a == best))[-1]])
 
 
+def onset_mask(split: FrameSplit, ticks: int) -> np.ndarray:
+    """True on the first ``ticks`` frames of every run of risk frames in an episode: the instants a
+    hazard has to be caught in (the benchmark allows 100 ms, 3 ticks at 30 Hz)."""
+    onset = np.zeros(len(split), bool)
+    prev = split.previous_index()
+    run = 0
+    for i in range(len(split)):  # frames are stored in episode order
+        run = (run + 1 if prev[i] != i and split.labels[prev[i]] else 1) if split.labels[i] else 0
+        onset[i] = 0 < run <= ticks
+    return onset
+
+
 @dataclass
 class TrainResult:
     model: InteractionCNN
@@ -171,10 +185,14 @@ def train(train_split: FrameSplit, val_split: FrameSplit, cfg: TrainConfig) -> T
     torch.manual_seed(cfg.seed)
     gen = torch.Generator().manual_seed(cfg.seed)
     model = InteractionCNN(n_cameras=len(train_split.cameras), widths=tuple(cfg.widths), pool=cfg.pool,
+                           dropout=cfg.dropout,
                            n_ego=train_split.ego.shape[1] if cfg.ego else 0, global_pool=cfg.global_pool,
                            hidden=cfg.hidden)  # fmt: skip
     counts = np.bincount(train_split.labels, minlength=2).astype(float)
     weights = torch.from_numpy(1.0 / np.maximum(counts, 1.0))[train_split.labels]
+    weights = weights * torch.from_numpy(
+        np.where(onset_mask(train_split, cfg.onset_ticks), cfg.onset_weight, 1.0)
+    )
     steps_per_epoch = max(1, len(train_split) // cfg.batch_size)
     total = (
         steps_per_epoch * cfg.epochs
