@@ -50,7 +50,7 @@ def frame_metrics(monitor: LearnedMonitor, split: FrameSplit) -> float:
     prev, labels, predicted, latency = split.previous_index(), [], [], []
     for i in range(len(split)):  # each frame with its predecessor and the robot's ego motion, as in the loop
         start = time.perf_counter()
-        p = monitor.p_risk(split.images[i], split.images[prev[i]], split.ego[i])
+        p = monitor.p_risk(split.images[i], split.images[prev[i]], split.ego[i], split.images[prev[prev[i]]])
         latency.append((time.perf_counter() - start) * 1e3)
         predicted.append(p >= monitor.threshold)
         labels.append(bool(split.labels[i]))

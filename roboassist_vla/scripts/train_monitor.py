@@ -45,7 +45,7 @@ def latency_ms(monitor, split, n: int = 300) -> dict[str, float]:
     prev, times = split.previous_index(), []
     for i in range(min(n, len(split))):
         start = time.perf_counter()
-        monitor.p_risk(split.images[i], split.images[prev[i]], split.ego[i])
+        monitor.p_risk(split.images[i], split.images[prev[i]], split.ego[i], split.images[prev[prev[i]]])
         times.append((time.perf_counter() - start) * 1e3)
     return {"median": float(np.median(times)), "p95": float(np.percentile(times, 95)), "frames": len(times)}
 

@@ -50,3 +50,15 @@ def test_benchmark_hazards_are_a_subset_of_the_training_motions() -> None:
     for kind in TRAINING_MOTIONS[:-1]:
         drawn = draw_hazard(kind, rng, returns=True)
         assert len(drawn["dart"]) == 3 and any(drawn["dart"]) and drawn["dart_speed_mps"] > 0
+
+
+def test_two_lag_encoding_appends_the_change_over_two_ticks() -> None:
+    from roboassist_vla.perception.interaction_classifier.model import encode
+
+    rng = np.random.default_rng(1)
+    now, before, earlier = (rng.integers(0, 256, (2, 4, 4, 3), dtype=np.uint8) for _ in range(3))
+    one = encode(now, before, pool=2)
+    two = encode(now, before, pool=2, earlier=earlier)
+    assert one.shape == (6, 2, 2) and two.shape == (12, 2, 2)
+    np.testing.assert_allclose(two[:6], one)
+    np.testing.assert_allclose(two[6:], encode(now, earlier, pool=2), rtol=1e-6)

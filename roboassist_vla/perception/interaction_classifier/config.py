@@ -24,6 +24,7 @@ class TrainConfig:
     ego: bool = True  # give the network the robot's own arm velocity (model.ego_motion)
     global_pool: str = "meanmax"  # "mean" or "meanmax" over the last feature map
     hidden: int = 32  # hidden units of the head (0: linear)
+    lags: int = 1  # frame changes over 1 tick, or over 1 and 2 ticks (2)
     dropout: float = 0.2
     onset_weight: float = 1.0  # sampling weight of a risk run's first frames (training.onset_mask)
     onset_ticks: int = 3

@@ -8,7 +8,9 @@ image input of one observation is, per camera c, the change of its frame over on
 
     input = concat_c [ pool_k((x_c(t) − x_c(t−Δt)) / 255) ]   → (3 · n_cameras, H / k, W / k)
 
-with ``pool_k`` the mean over k × k pixel blocks (``InteractionCNN.pool``; 1 = none). The frames
+with ``pool_k`` the mean over k × k pixel blocks (``InteractionCNN.pool``; 1 = none); with
+``n_lags = 2`` the change over two ticks, x_c(t) − x_c(t − 2Δt), follows as 3 · n_cameras more
+channels (in the 64 × 64 global view a fast hand moves only a pixel or two per tick). The frames
 themselves are left out on purpose: with them the network memorised the training episodes'
 appearance and stayed at chance on validation seeds.
 
@@ -55,10 +57,15 @@ def ego_motion(state: InteractionState | None) -> np.ndarray:
     return np.concatenate([velocity[name] for name in EGO_PARTS]).astype(np.float32)
 
 
-def encode_batch(current: np.ndarray, previous: np.ndarray, pool: int = 1) -> np.ndarray:
+def encode_batch(
+    current: np.ndarray, previous: np.ndarray, pool: int = 1, earlier: np.ndarray | None = None
+) -> np.ndarray:
     """(B, n_cameras, H, W, 3) uint8 current and previous frames → (B, 3 · n_cameras, H / pool, W / pool)
-    float32."""
+    float32; with ``earlier`` (the frames one tick before ``previous``) the change over those two ticks
+    follows as 3 · n_cameras more channels."""
     change = (current.astype(np.float32) - previous.astype(np.float32)) * (1.0 / 255.0)  # (B, n, H, W, 3)
+    if earlier is not None:  # a fast hand moves twice as far in two ticks: visible at lower resolution
+        change = np.concatenate([change, (current.astype(np.float32) - earlier) * (1.0 / 255.0)], axis=1)
     b, n, h, w, c = change.shape
     if pool > 1:
         h, w = h // pool, w // pool
@@ -66,9 +73,12 @@ def encode_batch(current: np.ndarray, previous: np.ndarray, pool: int = 1) -> np
     return np.ascontiguousarray(change.transpose(0, 1, 4, 2, 3).reshape(b, n * c, h, w))
 
 
-def encode(current: np.ndarray, previous: np.ndarray, pool: int = 1) -> np.ndarray:
-    """(n_cameras, H, W, 3) uint8 current and previous frames → (3 · n_cameras, H / pool, W / pool)."""
-    return encode_batch(current[None], previous[None], pool)[0]
+def encode(
+    current: np.ndarray, previous: np.ndarray, pool: int = 1, earlier: np.ndarray | None = None
+) -> np.ndarray:
+    """(n_cameras, H, W, 3) uint8 frames → (3 · n_cameras · (1 or 2), H / pool, W / pool), as
+    :func:`encode_batch`."""
+    return encode_batch(current[None], previous[None], pool, None if earlier is None else earlier[None])[0]
 
 
 def _block(c_in: int, c_out: int) -> nn.Sequential:
@@ -92,13 +102,14 @@ class InteractionCNN(nn.Module):
         n_ego: int = 0,
         global_pool: str = "mean",
         hidden: int = 0,
+        n_lags: int = 1,
     ):
         super().__init__()
         if global_pool not in ("mean", "meanmax"):
             raise ValueError(f"global_pool {global_pool!r}: 'mean' or 'meanmax'")
         self.n_cameras, self.widths, self.pool = n_cameras, tuple(widths), pool
-        self.n_ego, self.global_pool, self.hidden = n_ego, global_pool, hidden
-        chans = (3 * n_cameras, *widths)
+        self.n_ego, self.global_pool, self.hidden, self.n_lags = n_ego, global_pool, hidden, n_lags
+        chans = (3 * n_cameras * n_lags, *widths)
         self.features = nn.Sequential(*(_block(a, b) for a, b in itertools.pairwise(chans)))
         width = widths[-1] * (2 if global_pool == "meanmax" else 1) + n_ego
         # Flatten first: the same state-dict keys as weights files made before the ego input.
@@ -122,7 +133,8 @@ class InteractionCNN(nn.Module):
     def config(self) -> dict[str, object]:
         """The constructor's arguments (bar dropout), for the weights file."""
         return {"n_cameras": self.n_cameras, "widths": list(self.widths), "pool": self.pool,
-                "n_ego": self.n_ego, "global_pool": self.global_pool, "hidden": self.hidden}  # fmt: skip
+                "n_ego": self.n_ego, "global_pool": self.global_pool, "hidden": self.hidden,
+                "n_lags": self.n_lags}  # fmt: skip
 
 
 def n_parameters(model: nn.Module) -> int:

@@ -75,9 +75,12 @@ class FrameSplit:
         )
         return np.where(ok, prev, idx)
 
-    def batch(self, indices: np.ndarray, prev: np.ndarray, pool: int = 1) -> tuple[torch.Tensor, ...]:
-        """(frame changes, ego motion) of ``indices``."""
-        x = torch.from_numpy(encode_batch(self.images[indices], self.images[prev[indices]], pool))
+    def batch(
+        self, indices: np.ndarray, prev: np.ndarray, pool: int = 1, lags: int = 1
+    ) -> tuple[torch.Tensor, ...]:
+        """(frame changes over 1 [and 2] ticks, ego motion) of ``indices``."""
+        earlier = self.images[prev[prev[indices]]] if lags == 2 else None
+        x = torch.from_numpy(encode_batch(self.images[indices], self.images[prev[indices]], pool, earlier))
         return x, torch.from_numpy(np.ascontiguousarray(self.ego[indices]))
 
 
@@ -120,7 +123,7 @@ def risk_probabilities(model: nn.Module, split: FrameSplit, batch_size: int = 25
     prev, out = split.previous_index(), []
     for start in range(0, len(split), batch_size):
         idx = np.arange(start, min(start + batch_size, len(split)))
-        x, ego = split.batch(idx, prev, model.pool)
+        x, ego = split.batch(idx, prev, model.pool, model.n_lags)
         out.append(torch.softmax(model(x, ego if model.n_ego else None), dim=1)[:, 1].numpy())
     return np.concatenate(out) if out else np.zeros(0)
 
@@ -187,7 +190,7 @@ def train(train_split: FrameSplit, val_split: FrameSplit, cfg: TrainConfig) -> T
     model = InteractionCNN(n_cameras=len(train_split.cameras), widths=tuple(cfg.widths), pool=cfg.pool,
                            dropout=cfg.dropout,
                            n_ego=train_split.ego.shape[1] if cfg.ego else 0, global_pool=cfg.global_pool,
-                           hidden=cfg.hidden)  # fmt: skip
+                           hidden=cfg.hidden, n_lags=cfg.lags)  # fmt: skip
     counts = np.bincount(train_split.labels, minlength=2).astype(float)
     weights = torch.from_numpy(1.0 / np.maximum(counts, 1.0))[train_split.labels]
     weights = weights * torch.from_numpy(
@@ -214,7 +217,10 @@ def train(train_split: FrameSplit, val_split: FrameSplit, cfg: TrainConfig) -> T
             if len(losses) >= total:
                 break
             idx = order[step * cfg.batch_size : (step + 1) * cfg.batch_size].numpy()
-            (x, ego), y = train_split.batch(idx, prev, cfg.pool), torch.from_numpy(train_split.labels[idx])
+            (x, ego), y = (
+                train_split.batch(idx, prev, cfg.pool, cfg.lags),
+                torch.from_numpy(train_split.labels[idx]),
+            )
             loss = loss_fn(model(x, ego if model.n_ego else None), y)
             opt.zero_grad()
             loss.backward()
@@ -254,7 +260,7 @@ def load_weights(path: Path = DEFAULT_WEIGHTS) -> tuple[InteractionCNN, dict]:
     meta = blob["meta"]
     model = InteractionCNN(len(meta["cameras"]), tuple(meta["widths"]), pool=int(meta.get("pool", 1)),
                            n_ego=int(meta.get("n_ego", 0)), global_pool=str(meta.get("global_pool", "mean")),
-                           hidden=int(meta.get("hidden", 0)))  # fmt: skip
+                           hidden=int(meta.get("hidden", 0)), n_lags=int(meta.get("n_lags", 1)))  # fmt: skip
     model.load_state_dict(blob["state_dict"])
     return model.eval(), meta
 

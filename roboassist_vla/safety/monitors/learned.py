@@ -74,7 +74,7 @@ class LearnedMonitor(InteractionMonitor):
 
     def reset(self) -> None:
         """Forget the previous frames (the next call is a sequence's first)."""
-        self._last: tuple[float, np.ndarray] | None = None
+        self._last: tuple[float, np.ndarray, np.ndarray] | None = None
 
     def _stack(self, frames: Frames) -> np.ndarray:
         images = []
@@ -95,11 +95,20 @@ class LearnedMonitor(InteractionMonitor):
         """True when the weights take the robot's arm velocity (then ``assess`` needs the state)."""
         return bool(self.model.n_ego)
 
-    def p_risk(self, current: np.ndarray, previous: np.ndarray, ego: np.ndarray | None = None) -> float:
+    def p_risk(
+        self,
+        current: np.ndarray,
+        previous: np.ndarray,
+        ego: np.ndarray | None = None,
+        earlier: np.ndarray | None = None,
+    ) -> float:
         """p(risk) of stacked (n_cameras, H, W, 3) uint8 current and previous frames and, for weights
-        that use it, the (9,) ego motion (m/s, :func:`~roboassist_vla.perception.interaction_classifier.
-        model.ego_motion`)."""
-        x = self._torch.from_numpy(self._encode(current, previous, self.model.pool))[None]
+        that use them, the (9,) ego motion (m/s, :func:`~roboassist_vla.perception.interaction_classifier.
+        model.ego_motion`) and the frames one tick before ``previous`` (``earlier``; default ``previous``)."""
+        if self.model.n_lags == 2 and earlier is None:
+            earlier = previous
+        earlier = earlier if self.model.n_lags == 2 else None
+        x = self._torch.from_numpy(self._encode(current, previous, self.model.pool, earlier))[None]
         e = None if ego is None or not self.model.n_ego else self._torch.from_numpy(ego)[None]
         with self._torch.inference_mode():
             return float(self._torch.softmax(self.model(x, e), dim=1)[0, 1])
@@ -110,11 +119,11 @@ class LearnedMonitor(InteractionMonitor):
         start = time.perf_counter()
         ego = self._ego_motion(state) if self.model.n_ego else None  # raises on a missing state
         current = self._stack(frames)
-        previous = current
+        previous = earlier = current
         if self._last is not None and 0.0 < frames.timestamp_s - self._last[0] <= self.max_frame_gap_s:
-            previous = self._last[1]
-        self._last = (frames.timestamp_s, current)
-        p = self.p_risk(current, previous, ego)
+            previous, earlier = self._last[1], self._last[2]  # the last call's frames and its predecessor
+        self._last = (frames.timestamp_s, current, previous)
+        p = self.p_risk(current, previous, ego, earlier)
         label = Label.RISK if p >= self.threshold else Label.SAFE
         confidence = p if label is Label.RISK else 1.0 - p
         reason = f"p(risk) = {p:.3f}, threshold {self.threshold:.2f}"
