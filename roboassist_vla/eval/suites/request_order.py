@@ -13,12 +13,10 @@ update (the FSM never plans: N/A).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import partial
 
 from matplotlib.figure import Figure
 
 from roboassist_vla.eval import paper_results as paper
-from roboassist_vla.eval.episode_rows import run_rows
 from roboassist_vla.eval.figures import rate_bars, save_figure
 from roboassist_vla.eval.paired_comparison import lower_is_better_line, success_line
 from roboassist_vla.eval.planner_benchmark import FSM, FULL, REACTIVE, RESIDUAL
@@ -31,7 +29,7 @@ from roboassist_vla.eval.suites.base import (
     header,
     write_report,
 )
-from roboassist_vla.eval.suites.symbolic_rows import SymbolicSuiteConfig, setup, symbolic_row
+from roboassist_vla.eval.suites.symbolic_rows import SymbolicSuiteConfig, run_symbolic
 from roboassist_vla.eval.suites.tables import by_method, cell, failure_lines, success_of
 
 NAME = "request_order"
@@ -76,12 +74,7 @@ def interval_statement(by) -> str:
 
 
 def run(cfg: RequestOrderConfig, ctx: SuiteRun) -> SuiteReport:
-    seeds = cfg.seeds(ctx.quick)
-    jobs = [(m, s) for m in METHODS for s in seeds]
-    work = partial(symbolic_row, setup(SCENARIO, cfg))
-    rows = run_rows(
-        ctx.folder, {"suite": NAME, **cfg.settings()}, jobs, work, ctx.workers, ctx.progress, NAME
-    )
+    seeds, rows = run_symbolic(NAME, SCENARIO, cfg, ctx, METHODS)
     by = by_method(rows)
     latency = {m: _metric(by[m], "latency_s") for m in PLANNERS}
     ktokens = {m: _metric(by[m], "post_update_tokens", 1e-3) for m in PLANNERS}

@@ -8,12 +8,10 @@ Success = the correct object delivered in the required mode, gates respected, wi
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import partial
 
 from matplotlib.figure import Figure
 
 from roboassist_vla.eval import paper_results as paper
-from roboassist_vla.eval.episode_rows import run_rows
 from roboassist_vla.eval.figures import rate_bars, save_figure
 from roboassist_vla.eval.paired_comparison import success_line
 from roboassist_vla.eval.planner_benchmark import FSM, REACTIVE, RESIDUAL
@@ -25,7 +23,7 @@ from roboassist_vla.eval.suites.base import (
     header,
     write_report,
 )
-from roboassist_vla.eval.suites.symbolic_rows import SymbolicSuiteConfig, setup, symbolic_row
+from roboassist_vla.eval.suites.symbolic_rows import SymbolicSuiteConfig, run_symbolic
 from roboassist_vla.eval.suites.tables import (
     by_method,
     cell,
@@ -44,12 +42,7 @@ class SingleObjectConfig(SymbolicSuiteConfig):
 
 
 def run(cfg: SingleObjectConfig, ctx: SuiteRun) -> SuiteReport:
-    seeds = cfg.seeds(ctx.quick)
-    jobs = [(m, s) for m in METHODS for s in seeds]
-    work = partial(symbolic_row, setup(NAME, cfg))
-    rows = run_rows(
-        ctx.folder, {"suite": NAME, **cfg.settings()}, jobs, work, ctx.workers, ctx.progress, NAME
-    )
+    seeds, rows = run_symbolic(NAME, NAME, cfg, ctx, METHODS)
     by = by_method(rows)
     classes = sorted({r["objects"][0] for r in rows})
     per_class = {

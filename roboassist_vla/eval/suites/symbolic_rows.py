@@ -8,11 +8,14 @@ latency model); this module only flattens a result into a JSONL row.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from functools import partial
 from typing import Any
 
+from roboassist_vla.eval.episode_rows import run_rows
 from roboassist_vla.eval.planner_benchmark import UPDATE_METRICS, BenchmarkSetup, accepted_update, run_one
-from roboassist_vla.eval.suites.base import SuiteConfig
+from roboassist_vla.eval.suites.base import SuiteConfig, SuiteRun
 from roboassist_vla.planner.latency_model import LLMLatencyModel
 from roboassist_vla.planner.scenarios import SCENARIOS
 from roboassist_vla.planner.symbolic_episode import draw_episode
@@ -62,3 +65,17 @@ def symbolic_row(cell: BenchmarkSetup, method: str, seed: int) -> dict[str, Any]
         "planning_calls": len(r.planning_calls),
         "wall_s": wall,
     }
+
+
+def run_symbolic(
+    name: str, scenario: str, cfg: SymbolicSuiteConfig, ctx: SuiteRun, methods: Sequence[str]
+) -> tuple[list[int], list[dict[str, Any]]]:
+    """Every (method, seed) of suite ``name`` on ``scenario``'s episodes through the resumable row
+    runner; returns (the seeds, every row)."""
+    seeds = cfg.seeds(ctx.quick)
+    jobs = [(m, s) for m in methods for s in seeds]
+    work = partial(symbolic_row, setup(scenario, cfg))
+    rows = run_rows(
+        ctx.folder, {"suite": name, **cfg.settings()}, jobs, work, ctx.workers, ctx.progress, name
+    )
+    return list(seeds), rows
