@@ -57,3 +57,18 @@ def rate_bars(
     ax.set_ylabel("success, % (95% Wilson)")
     ax.set_ylim(0, 105)
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, frameon=False)
+
+
+def success_figure(
+    group: str,
+    rates: Mapping[str, Proportion],
+    paper_rates: Mapping[str, PaperValue | None],
+    title: str,
+) -> tuple[Figure, Axes, Axes]:
+    """A 1x3 figure whose first panel is each method's success rate on ``group`` (``rate_bars``);
+    returns it and its two free panels."""
+    fig = Figure(figsize=(11, 3.4))
+    ax_rate, ax_b, ax_c = fig.subplots(1, 3)
+    rate_bars(ax_rate, [group], {m: [p] for m, p in rates.items()}, {m: [paper_rates[m]] for m in rates})
+    ax_rate.set_title(title, fontsize=9)
+    return fig, ax_b, ax_c

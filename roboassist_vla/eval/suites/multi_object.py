@@ -12,10 +12,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from matplotlib.figure import Figure
-
 from roboassist_vla.eval import paper_results as paper
-from roboassist_vla.eval.figures import rate_bars, save_figure
+from roboassist_vla.eval.figures import save_figure, success_figure
 from roboassist_vla.eval.paired_comparison import lower_is_better_line, success_line
 from roboassist_vla.eval.planner_benchmark import FSM, REACTIVE, RESIDUAL
 from roboassist_vla.eval.statistics import Proportion, summarize, wilson_interval
@@ -97,15 +95,8 @@ def run(cfg: MultiObjectConfig, ctx: SuiteRun) -> SuiteReport:
     ]
     lines += ["", "## Failures (most common reasons)", "", *failure_lines(METHODS, by)]
 
-    fig = Figure(figsize=(11, 3.4))
-    ax_rate, ax_cum, ax_time = fig.subplots(1, 3)
-    rate_bars(
-        ax_rate,
-        ["multi-object"],
-        {m: [success_of(by[m])] for m in METHODS},
-        {m: [paper.MULTI_OBJECT_SUCCESS[m]] for m in METHODS},
-    )
-    ax_rate.set_title("(a) success", fontsize=9)
+    rates = {m: success_of(by[m]) for m in METHODS}
+    fig, ax_cum, ax_time = success_figure("multi-object", rates, paper.MULTI_OBJECT_SUCCESS, "(a) success")
     for m in METHODS:
         ps = completion[m]
         ax_cum.errorbar(

@@ -14,10 +14,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from matplotlib.figure import Figure
-
 from roboassist_vla.eval import paper_results as paper
-from roboassist_vla.eval.figures import rate_bars, save_figure
+from roboassist_vla.eval.figures import save_figure, success_figure
 from roboassist_vla.eval.paired_comparison import lower_is_better_line, success_line
 from roboassist_vla.eval.planner_benchmark import FSM, FULL, REACTIVE, RESIDUAL
 from roboassist_vla.eval.statistics import summarize
@@ -121,15 +119,10 @@ def run(cfg: RequestOrderConfig, ctx: SuiteRun) -> SuiteReport:
         )
     lines += ["", "## Failures (most common reasons)", "", *failure_lines(METHODS, by)]
 
-    fig = Figure(figsize=(11, 3.4))
-    ax_rate, ax_lat, ax_tok = fig.subplots(1, 3)
-    rate_bars(
-        ax_rate,
-        ["request order"],
-        {m: [success_of(by[m])] for m in METHODS},
-        {m: [paper.REQUEST_ORDER_SUCCESS[m]] for m in METHODS},
+    rates = {m: success_of(by[m]) for m in METHODS}
+    fig, ax_lat, ax_tok = success_figure(
+        "request order", rates, paper.REQUEST_ORDER_SUCCESS, "success (n per method in the report)"
     )
-    ax_rate.set_title("success (n per method in the report)", fontsize=9)
     for ax, values, refs, label in (
         (ax_lat, latency, paper.REPLANNING_LATENCY_S, "replanning latency, s (latency model)"),
         (ax_tok, ktokens, paper.POST_UPDATE_KTOKENS, "post-update tokens, k"),
