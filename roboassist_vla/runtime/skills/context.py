@@ -85,13 +85,12 @@ class SkillContext:
 def ready_action(env: WorkflowEnv) -> np.ndarray:
     """Both arms in the ready pose, hands open, base still (the workflow env's layout)."""
     action = np.zeros(env.action_space.shape, dtype=np.float64)
-    for i, joint in enumerate(env.layout.arm_joints()):
-        side = i // 7
-        action[13 * side + i % 7] = READY_POSE.get(joint, 0.0)
+    action[arm_action_index(env)] = [READY_POSE.get(joint, 0.0) for joint in env.layout.arm_joints()]
     return action
 
 
 def arm_action_index(env: WorkflowEnv) -> np.ndarray:
-    """Positions of the arm joint targets in the workflow env's action (per side: 7 arm joints, then
-    that hand's 6 servos; the base velocity last)."""
-    return np.array([13 * side + k for side in range(len(env.layout.sides)) for k in range(7)])
+    """Positions of the arm joint targets in the workflow env's action, in ``layout.arm_joints()``
+    order (read from the layout's action names)."""
+    position = {name: i for i, name in enumerate(env.layout.action_names())}
+    return np.array([position[joint] for joint in env.layout.arm_joints()])
