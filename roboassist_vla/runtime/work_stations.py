@@ -54,16 +54,25 @@ def row_positions(objects: tuple[str, ...]) -> dict[str, float]:
     return along
 
 
-def grasp_station(table: TableConfig, obj: str, along: float) -> Station:
+def grasp_station(table: TableConfig, obj: str, along: float, lies_at: np.ndarray | None = None) -> Station:
     """The station from which the robot grasps ``obj`` of the row position ``along`` on ``table`` (this
     episode's pose): where the per-skill grasp task's station stands relative to its spawn region.
-    (Centring the station on the object as it lies instead, measured: the bottle knocked over, the
-    instrument never lifted; the experts are tuned to their task's start distribution.)"""
+
+    ``lies_at`` (world xy, m; one-hand classes): the station slides along the table edge to the object
+    as it lies, keeping its distance from the edge. The walking base ends a station step up to 5 cm
+    off, and added to the object's own ±4 cm spawn offset that put the object 5-10 cm aside of where
+    the expert's grasp task ever had it (6 of 10 traced instrument grasps that missed, bench/deploy.py
+    seeds 0-14); its depth offset stays, as in the grasp task. (Centring the station on the object
+    instead, measured early on: the bottle knocked over, the instrument never lifted.)"""
     if object_class(obj).hands == 2:
         # Docked centred in front of it: the two-hand grasp has no reach to spare.
         nominal = table_station(table, GRASP_GAP_M, along)
         return Station(nominal.x, nominal.y, nominal.yaw)
-    return station_bringing(GRASP_SPAWN, row_point(table, obj, along), table.yaw + math.pi / 2.0)
+    point = row_point(table, obj, along)
+    if lies_at is not None:
+        edge = np.array([math.cos(table.yaw), math.sin(table.yaw)])  # the row runs along table x
+        point = point + edge * float(np.dot(np.asarray(lies_at, dtype=float)[:2] - point, edge))
+    return station_bringing(GRASP_SPAWN, point, table.yaw + math.pi / 2.0)
 
 
 def station_bringing(local_xy: tuple[float, float], target_xy: np.ndarray, yaw: float) -> Station:

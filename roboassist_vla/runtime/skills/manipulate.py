@@ -5,8 +5,9 @@ Phases, each a few control periods:
 1. ``station``: step the base from where navigation left it to the work station of the per-skill env
    (:mod:`roboassist_vla.runtime.work_stations`: for a grasp, the station in front of the object's
    place in the instrument row, as the per-skill grasp task's station is in front of its spawn
-   region), arms at the hold targets;
-2. ``settle``: base velocity zero until the gait has come to rest;
+   region, slid along the table edge to the object as it lies), arms at the hold targets;
+2. ``settle``: base velocity zero until the gait has come to rest; the base steps back to the station (at most :data:`RESTATIONS` times) if the gait's coming to
+   rest carried it out of the accepted distance;
 3. ``act``: the policy of the configured source (:mod:`roboassist_vla.runtime.skill_sources`) runs
    on an :class:`~roboassist_vla.runtime.expert_view.ExpertView`, base velocity zero, until it is
    ``done`` or its time limit passes. A policy that raises, returns a non-finite or mis-shaped action,
@@ -66,6 +67,7 @@ from roboassist_vla.sim.scene.tables import HANDOVER_TABLE, STERILE_TABLE
 # handover's expert aims at the surgeon's live palm from wherever the base stands; its step in is
 # slowed by L1 near the surgeon, and 7 of 7 failed handover stations stood 6-12 cm short.
 STATION_ACCEPT_M = {"grasp": 0.05, "place": 0.05, "handover": 0.13}
+RESTATIONS = 2  # steps back to the station after settling out of it, per skill
 
 
 class ManipulationSkill(Skill):
@@ -103,7 +105,7 @@ class ManipulationSkill(Skill):
         if self.kind == "grasp":
             pose = info["object_poses"][self.obj]
             self._rest_z = float(pose[2]) - 0.001
-            station = grasp_station(tables[STERILE_TABLE], self.obj, self.ctx.row[self.obj])
+            station = grasp_station(tables[STERILE_TABLE], self.obj, self.ctx.row[self.obj], pose[:2])
         elif self.kind == "place":
             self.area = self.ctx.slot(str(params["site"]))
             station = place_station(self.area, tables[HANDOVER_TABLE])
@@ -116,8 +118,10 @@ class ManipulationSkill(Skill):
         limit = self.ctx.limits.station_s
         if self.kind == "handover":
             cfg, limit = HANDOVER_STATION, self.ctx.limits.handover_station_s
-        self.drive = BaseDrive(Pose2D(station.x, station.y, station.yaw), [], cfg, limit)
+        self._station_drive = (Pose2D(station.x, station.y, station.yaw), cfg, limit)
+        self.drive = self._new_station_drive()
         self.phase, self.steps = "station", 0
+        self._restations = 0
 
     # -------------------------------------------------------------------------------- tick
     def tick(self, obs: dict[str, Any], info: dict[str, Any]) -> SkillTick:
@@ -130,7 +134,7 @@ class ManipulationSkill(Skill):
             # steps from the arm's posture; after a failed try that posture is anywhere).
             hold = self._hold() if self.kind != "grasp" else self._toward_ready(self.steps)
             if self.steps >= self.ctx.steps(limits.settle_s):
-                self._enter("act")
+                self._after_settle()
             self._last = self._still(hold)
             return SkillTick.running(self._last)
         if self.phase == "act":
@@ -171,6 +175,25 @@ class ManipulationSkill(Skill):
             distance, heading = drive.errors(env)
             return SkillTick.failed(f"work station not reached: {distance:.3f} m, {heading:.3f} rad off")
         return SkillTick.running(with_base(self._hold(), drive.command(env)))
+
+    def _after_settle(self) -> None:
+        """Start the arm skill, or step back to the station if the gait's last steps as it came to
+        rest carried the base out of the accepted distance (traced: 6 cm sideways within the 0.5 s of
+        settling, after a station reached within 1 cm; the expert then never had its object where its
+        task had put it)."""
+        drive = self.drive
+        assert drive is not None
+        settled = drive.within_tolerance(self.ctx.env, STATION_ACCEPT_M[self.kind])
+        if settled or self._restations >= RESTATIONS:
+            self._enter("act")
+            return
+        self._restations += 1
+        self.drive = self._new_station_drive()
+        self._enter("station")
+
+    def _new_station_drive(self) -> BaseDrive:
+        goal, cfg, limit = self._station_drive
+        return BaseDrive(goal, [], cfg, limit)
 
     def _act(self, obs: dict[str, Any], info: dict[str, Any]) -> SkillTick:
         ctx = self.ctx

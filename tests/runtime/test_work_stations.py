@@ -1,0 +1,50 @@
+"""The grasp station slides along the table edge to the object as it lies (property-tested)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from roboassist_vla.envs.tasks import GRASP_SPAWN
+from roboassist_vla.runtime.work_stations import grasp_station, row_point
+from roboassist_vla.sim.scene.tables import TableConfig
+
+
+def _local(station, xy: np.ndarray) -> np.ndarray:
+    """``xy`` (world) as (forward, left) of ``station``."""
+    c, s = math.cos(station.yaw), math.sin(station.yaw)
+    d = np.asarray(xy) - (station.x, station.y)
+    return np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1]])
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    yaw=st.floats(-math.pi, math.pi),
+    along=st.floats(-0.4, 0.4),
+    offset=st.tuples(st.floats(-0.1, 0.1), st.floats(-0.1, 0.1)),
+)
+def test_station_follows_the_object_along_the_edge_only(yaw, along, offset):
+    table = TableConfig(1.2, 0.6, 0.8, (-2.6, 0.3), yaw=yaw)
+    nominal = grasp_station(table, "syringe", along)
+    point = row_point(table, "syringe", along)
+    # An object lying off its row point: `offset` along the table's x (the edge) and y (depth).
+    edge, depth = np.array([math.cos(yaw), math.sin(yaw)]), np.array([-math.sin(yaw), math.cos(yaw)])
+    lies_at = point + offset[0] * edge + offset[1] * depth
+    moved = grasp_station(table, "syringe", along, lies_at)
+    seen = _local(moved, lies_at)
+    # Sideways it lies where the grasp task spawns its target; its depth offset is kept.
+    assert abs(seen[1] - GRASP_SPAWN[1]) < 1e-9
+    assert abs(seen[0] - (_local(nominal, lies_at)[0])) < 1e-9
+    assert moved.yaw == nominal.yaw
+    # Without the object's pose the station is the row's.
+    assert np.allclose(_local(nominal, point), GRASP_SPAWN)
+
+
+def test_two_hand_station_is_docked_as_before():
+    table = TableConfig(1.2, 0.6, 0.8, (-2.6, 0.0))
+    assert grasp_station(table, "aluminum_box", 0.5, np.array([-2.0, 0.2])) == grasp_station(
+        table, "aluminum_box", 0.5
+    )
