@@ -17,26 +17,29 @@ ROOT = Path(roboassist_vla.__file__).parent
 LEAVES = {"errors", "paths", "wheel_assets"}
 
 # Package -> the project packages it may import (beside itself and the leaves).
+# fmt: off
 ALLOWED: dict[str, set[str]] = {
     "safety": set(),  # the most trusted code: pure, imports nothing of ours
     "planner": set(),  # pure Python: the agent runs on symbols
     "sim": {"safety"},  # the scene's regions are the safety layer's own shapes
     "control": {"sim"},
-    "envs": {"control", "sim"},
+    "grasping": {"control", "sim"},  # how each object class is held: below the envs' held starts
+    "envs": {"control", "grasping", "sim"},
     "policies": {"envs", "sim"},
     "training": {"policies"},
     "perception": {"envs", "sim", "safety"},
     "teleoperators": {"robots"},
     "robots": {"control", "envs", "teleoperators"},
-    "data": {"control", "envs", "sim", "robots", "teleoperators"},
+    "data": {"control", "envs", "grasping", "sim", "robots", "teleoperators"},
     "viz": {"sim", "data", "envs"},
-    "runtime": {"control", "data", "envs", "perception", "planner", "policies", "safety", "sim", "viz"},
-    "eval": {"control", "data", "envs", "perception", "planner", "policies", "runtime", "safety", "sim"},
+    "runtime": {"control", "data", "envs", "grasping", "perception", "planner", "policies", "safety", "sim",
+                "viz"},
+    "eval": {"control", "data", "envs", "grasping", "perception", "planner", "policies", "runtime", "safety",
+             "sim"},
 }
+# fmt: on
 # (file relative to the package root, imported package) that break a rule today.
 KNOWN_VIOLATIONS = {
-    ("envs/in_hand.py", "data"),  # the grasp styles and robot-frame helpers live in data/experts
-    ("envs/two_hand_start.py", "data"),
     ("safety/monitors/learned.py", "perception"),  # the learned monitor's network (lazy import)
     ("perception/interaction_classifier/dataset.py", "runtime"),  # its episodes are the runtime's
 }

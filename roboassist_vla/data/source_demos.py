@@ -10,7 +10,7 @@ the episode, so everything the recording did not store is recovered from the rep
   re-targeted command keeps the source's tracking lag);
 - the skill's **reference frame** (robot frame) at the episode's start: the target object for grasp
   (position and yaw; the yaw is the symmetric turn of the object that the episode's grasp takes, the
-  one nearest where the arm reaches: ``grasp.style_for``, ``yaw_center``), the handover table's
+  one nearest where the arm reaches: ``grasping.styles.style_for``, ``yaw_center``), the handover table's
   target area for place, the handover zone (the surgeon's receiving palm) for handover;
 - the **contact event**: the first step at which the object touches what the skill is about (the
   hand for grasp, the table top for place, the surgeon's hand for handover).
@@ -163,8 +163,8 @@ def _yaw_frame(position: np.ndarray, yaw: float) -> mink.SE3:
 def reference_frame(env: RoboAssistEnv, skill: str) -> mink.SE3:
     """The skill's reference frame in the robot frame, from the env's privileged state now
     (see the module docstring). Every frame is gravity-aligned (a yaw about z)."""
-    from roboassist_vla.data.experts.grasp import GRASP_STYLES, grasp_frame_yaw, style_for
-    from roboassist_vla.data.experts.grasp_frames import robot_frame_pose
+    from roboassist_vla.control.robot_frame import robot_frame_pose
+    from roboassist_vla.grasping.styles import GRASP_STYLES, grasp_frame_yaw, style_for
     from roboassist_vla.sim.scene.tables import HANDOVER_TABLE
 
     m, d = env.model, env.data
@@ -189,7 +189,7 @@ def reference_frame(env: RoboAssistEnv, skill: str) -> mink.SE3:
 
 def _target_in_robot_frame(env: RoboAssistEnv) -> mink.SE3:
     """The grasp target's pose in the robot frame now (privileged state)."""
-    from roboassist_vla.data.experts.grasp_frames import in_robot_frame
+    from roboassist_vla.control.robot_frame import in_robot_frame
 
     body, _ = env.object_ids(env.target)
     return in_robot_frame(env.data, np.r_[env.data.xpos[body], env.data.xquat[body]])
@@ -200,7 +200,7 @@ def grasp_variant(env: RoboAssistEnv, skill: str) -> int:
     ``GRASP_STYLES`` entry, 1 for that entry's ``alternate`` (syringe and instrument: the lateral pinch
     at the object turns the claw can't reach), and so on; 0 for place and handover. A demo re-targets
     only to a scene of its own variant: the other grasp's palm turns are out of the arm's reach."""
-    from roboassist_vla.data.experts.grasp import GRASP_STYLES, style_for
+    from roboassist_vla.grasping.styles import GRASP_STYLES, style_for
 
     if skill != "grasp":
         return 0

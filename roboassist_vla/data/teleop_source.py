@@ -95,7 +95,7 @@ def hand_shape(object_class: str) -> HandPreset:
     """The hand shape of ``hand.closure = 1`` for an object class: its grasp style's closed shape
     (the wrap for upright objects, the pinch for flat ones), as a hand preset."""
     from roboassist_vla.control.hand_control import HandPreset
-    from roboassist_vla.data.experts.grasp import GRASP_STYLES
+    from roboassist_vla.grasping.styles import GRASP_STYLES
 
     return HandPreset(f"{object_class}_grasp", GRASP_STYLES[object_class].closed)
 

@@ -4,7 +4,7 @@ The place and handover tasks start where a pick ends. Two starts, chosen per cla
 (:func:`start_kind`); no weld or kinematic attachment survives either:
 
 ``"grasp"`` (:data:`GRASP_START_CLASSES`): the object held in the closed grasp the grasp skill ends in
-(:data:`~roboassist_vla.data.experts.grasp.GRASP_STYLES`: palm pose relative to the object, closed
+(:data:`~roboassist_vla.grasping.styles.GRASP_STYLES`: palm pose relative to the object, closed
 finger shape), lifted over the table. Built in three physical stages:
 
 1. the arm is put (IK, then written to ``qpos``) at the grasp pose around the object's carry pose, the
@@ -38,8 +38,8 @@ import mujoco
 import numpy as np
 
 from roboassist_vla.control import ArmIK, ArmIKConfig, HandController, PalmTarget, WholeBodyCommand
-from roboassist_vla.data.experts.grasp import GRASP_STYLES, GraspStyle, grasp_palm_pose
-from roboassist_vla.data.experts.grasp_frames import robot_frame_pose
+from roboassist_vla.control.robot_frame import robot_frame_pose
+from roboassist_vla.grasping.styles import GRASP_STYLES, GraspStyle, grasp_palm_pose
 from roboassist_vla.sim.exceptions import ConfigError, SimError
 from roboassist_vla.sim.hands.base import palm_normal_sign
 from roboassist_vla.sim.hands.inspire import InspireGeometry
@@ -51,7 +51,7 @@ if TYPE_CHECKING:
 StartKind = Literal["grasp", "palm"]
 # Measured (seeds 0-3, both tasks): these stay in their closed grasp (slip < 3 mm). The pinch of the top
 # grasps drops gauze, syringe, instrument and drape, and the 1.1 kg aluminum box slides out of the one-hand
-# wrap: those need a better grasp (grasp.py) before they can start grasped.
+# wrap: those need a better grasp (grasping/styles.py) before they can start grasped.
 GRASP_START_CLASSES: tuple[str, ...] = ("bottle", "blue_capped_cup")
 # Classes that rest stably on the Inspire palm (9 x 7 cm; measured: < 1 cm drift over 2 s, arm held).
 PALM_START_CLASSES: tuple[str, ...] = ("gauze", "syringe", "surgical_instrument")

@@ -1,10 +1,10 @@
 """The held start of a two-hand class (``ObjectClass.hands == 2``: the aluminium box, the surgical
 drape): the object carried in both hands, in the grasp the two-hand grasp skill ends in
-(:data:`~roboassist_vla.data.experts.bimanual_grasp.BIMANUAL_STYLES`), established by physics as
+(:data:`~roboassist_vla.grasping.bimanual_styles.BIMANUAL_STYLES`), established by physics as
 :class:`~roboassist_vla.envs.in_hand.InHandStart`'s grasp start is:
 
 1. both arms are put (one IK solve, then written to ``qpos``) at the grasp poses around the object's
-   carry pose (:func:`~roboassist_vla.data.experts.bimanual_grasp.bimanual_palm_poses`, the box's palms
+   carry pose (:func:`~roboassist_vla.grasping.bimanual_styles.bimanual_palm_poses`, the box's palms
    just under its handles, the drape's palms at its end faces), the hands in their preshape;
 2. over :data:`~roboassist_vla.envs.in_hand.CLOSE_S` the arms' PD targets move to the closed grasp
    poses (box: palms pressed up against the handles; drape: palms driven into the end faces, the
@@ -29,15 +29,7 @@ import mink
 import numpy as np
 
 from roboassist_vla.control import ArmIK, ArmIKConfig, HandController, PalmTarget, WholeBodyCommand
-from roboassist_vla.data.experts.bimanual_grasp import (
-    BIMANUAL_STYLES,
-    CARRY_POSTURE,
-    POSTURE_COST,
-    SIDES,
-    BimanualGraspStyle,
-    bimanual_palm_poses,
-)
-from roboassist_vla.data.experts.grasp_frames import robot_frame_pose
+from roboassist_vla.control.robot_frame import robot_frame_pose
 from roboassist_vla.envs.in_hand import (
     CLOSE_S,
     CREEP_WINDOW_S,
@@ -46,6 +38,14 @@ from roboassist_vla.envs.in_hand import (
     SETTLE_S,
     InHandStart,
     InHandStartError,
+)
+from roboassist_vla.grasping.bimanual_styles import (
+    BIMANUAL_STYLES,
+    CARRY_POSTURE,
+    POSTURE_COST,
+    SIDES,
+    BimanualGraspStyle,
+    bimanual_palm_poses,
 )
 from roboassist_vla.sim.exceptions import ConfigError
 
@@ -57,9 +57,9 @@ if TYPE_CHECKING:
 # so the arms are in the posture the grasp reaches; PlaceEnv docks the robot with it over the target.
 TWO_HAND_CARRY_POINT = (0.35, 0.0)
 # The object's underside above the handover table's top while carried, m: the grasp's lift as it ends
-# (lifted 0.15-0.18 m, the arms sag to 0.12-0.16 m, bimanual_grasp.py). Measured: every start of seeds
-# 0-49 held for both classes (bench/place_handover.py); on seeds 0, 5, ..., 45 slip <= 2.3 mm and creep
-# <= 3.5 mm/s, against MAX_SLIP 4 cm and MAX_CREEP_SPEED 2 cm/s.
+# (lifted 0.15-0.18 m, the arms sag to 0.12-0.16 m, grasping/bimanual_styles.py). Measured: every start
+# of seeds 0-49 held for both classes (bench/place_handover.py); on seeds 0, 5, ..., 45 slip <= 2.3 mm
+# and creep <= 3.5 mm/s, against MAX_SLIP 4 cm and MAX_CREEP_SPEED 2 cm/s.
 TWO_HAND_CARRY_LIFT = 0.12
 TWO_HAND_CARRY_JITTER = (0.01, 0.01, 0.005)  # seeded carry position noise per robot-frame axis, m
 TWO_HAND_CARRY_YAW_JITTER = 0.05  # seeded object yaw noise, rad (the grasps hold within 0.1 rad)

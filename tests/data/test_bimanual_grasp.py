@@ -9,20 +9,20 @@ import numpy as np
 import pytest
 from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
+from roboassist_vla.control.robot_frame import in_robot_frame
 from roboassist_vla.data.collection import RecordConfig, record, repo_id, skill_features
-from roboassist_vla.data.experts.bimanual_grasp import (
-    BIMANUAL_STYLES,
-    BimanualGraspExpert,
-    BimanualGraspStyle,
-    bimanual_palm_poses,
-    handle_axis,
-)
+from roboassist_vla.data.experts.bimanual_grasp import BimanualGraspExpert
 from roboassist_vla.data.experts.grasp_experts import grasp_expert
-from roboassist_vla.data.experts.grasp_frames import in_robot_frame
 from roboassist_vla.envs.layout import ActionLayout
 from roboassist_vla.envs.predicates import grasp_check
 from roboassist_vla.envs.registration import EPISODE_STEPS
 from roboassist_vla.envs.tasks import BIMANUAL_CLEAR_RADIUS, GraspEnv
+from roboassist_vla.grasping.bimanual_styles import (
+    BIMANUAL_STYLES,
+    BimanualGraspStyle,
+    bimanual_palm_poses,
+    handle_axis,
+)
 from roboassist_vla.sim.exceptions import ConfigError
 from roboassist_vla.sim.hands.base import palm_normal_sign
 from roboassist_vla.sim.scene.objects import footprint_half_extents, object_class

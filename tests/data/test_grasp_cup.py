@@ -3,9 +3,9 @@
 import pytest
 
 from roboassist_vla.data.experts import GraspExpert, run_episode
-from roboassist_vla.data.experts.grasp import with_style
 from roboassist_vla.envs.registration import EPISODE_STEPS
 from roboassist_vla.envs.tasks import GraspEnv
+from roboassist_vla.grasping.styles import with_style
 
 
 @pytest.fixture(scope="module")

@@ -7,14 +7,14 @@ import numpy as np
 import pytest
 
 from roboassist_vla.data.experts import GraspExpert, run_episode
-from roboassist_vla.data.experts.grasp import (
+from roboassist_vla.envs.tasks import GraspEnv
+from roboassist_vla.grasping.styles import (
     GRASP_STYLES,
     grasp_frame_yaw,
     grasp_palm_pose,
     style_for,
     with_style,
 )
-from roboassist_vla.envs.tasks import GraspEnv
 
 BEST_CLASS = "bottle"
 # Seeds the 50-seed benchmark (bench/experts.py) counts as successes for the best class.

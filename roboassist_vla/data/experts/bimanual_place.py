@@ -23,17 +23,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from roboassist_vla.control.robot_frame import in_robot_frame
 from roboassist_vla.data.experts.arm_script import GraspTiming
 from roboassist_vla.data.experts.base import ScriptedExpert
-from roboassist_vla.data.experts.bimanual_grasp import (
-    BIMANUAL_STYLES,
-    SIDES,
-    BimanualGraspExpert,
-    handle_axis,
-)
-from roboassist_vla.data.experts.grasp_frames import in_robot_frame
+from roboassist_vla.data.experts.bimanual_grasp import BimanualGraspExpert
 from roboassist_vla.data.experts.place import PlaceExpert
 from roboassist_vla.envs.two_hand_start import TwoHandHeldStart
+from roboassist_vla.grasping.bimanual_styles import BIMANUAL_STYLES, SIDES, handle_axis
 from roboassist_vla.sim.scene.tables import HANDOVER_TABLE
 
 if TYPE_CHECKING:

@@ -43,8 +43,10 @@ import numpy as np
 
 from roboassist_vla.control.exceptions import ControlConfigError
 from roboassist_vla.control.hand_control import PINCH
-from roboassist_vla.data.experts.grasp import GraspExpert, GraspTiming, with_style
-from roboassist_vla.data.experts.grasp_frames import in_robot_frame, robot_frame_pose
+from roboassist_vla.control.robot_frame import in_robot_frame, robot_frame_pose
+from roboassist_vla.data.experts.arm_script import GraspTiming
+from roboassist_vla.data.experts.grasp import GraspExpert
+from roboassist_vla.grasping.styles import with_style
 from roboassist_vla.sim.scene.tables import STERILE_TABLE
 
 if TYPE_CHECKING:

@@ -1,7 +1,7 @@
 """Which scripted expert grasps each object class in :class:`~roboassist_vla.envs.tasks.GraspEnv`.
 
 Most classes are grasped by :class:`~roboassist_vla.data.experts.grasp.GraspExpert` with their
-:data:`~roboassist_vla.data.experts.grasp.GRASP_STYLES` entry; a class whose shape needs a different
+:data:`~roboassist_vla.grasping.styles.GRASP_STYLES` entry; a class whose shape needs a different
 script (another phase sequence, both hands) names its expert class in :data:`GRASP_EXPERT_CLASSES`.
 """
 
@@ -12,7 +12,8 @@ from typing import TYPE_CHECKING
 from roboassist_vla.data.experts.base import ScriptedExpert
 from roboassist_vla.data.experts.bimanual_grasp import BimanualGraspExpert
 from roboassist_vla.data.experts.edge_grasp import EdgeGraspExpert
-from roboassist_vla.data.experts.grasp import GRASP_STYLES, GraspExpert
+from roboassist_vla.data.experts.grasp import GraspExpert
+from roboassist_vla.grasping.styles import GRASP_STYLES
 from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
 
 if TYPE_CHECKING:

@@ -8,7 +8,7 @@ object's origin (robot frame) becomes a palm goal shifted by the same amount fro
 pose, the palm's orientation held at the grasp's. Motion runs through the rate-limited
 :class:`~roboassist_vla.control.CartesianArmController` on :class:`~roboassist_vla.control.ArmIK`, the
 fingers through :class:`~roboassist_vla.control.HandController` fractions, from the class's closed shape
-(:data:`~roboassist_vla.data.experts.grasp.GRASP_STYLES`) to open. Each episode's randomisation (arm
+(:data:`~roboassist_vla.grasping.styles.GRASP_STYLES`) to open. Each episode's randomisation (arm
 speed, dwell and opening times, target noise) comes from the seed of :meth:`reset`. Lengths in metres,
 times in control steps; "robot frame" is :mod:`~roboassist_vla.control.robot_frame` (the level
 pelvis of the per-skill tasks).
@@ -30,9 +30,9 @@ from roboassist_vla.control import (
     HandController,
     PalmTarget,
 )
+from roboassist_vla.control.robot_frame import in_robot_frame, robot_frame_pose
 from roboassist_vla.data.experts.base import ScriptedExpert
-from roboassist_vla.data.experts.grasp import GRASP_STYLES, grasp_palm_pose
-from roboassist_vla.data.experts.grasp_frames import in_robot_frame, robot_frame_pose
+from roboassist_vla.grasping.styles import GRASP_STYLES, grasp_palm_pose
 from roboassist_vla.sim.hands.base import palm_normal_sign
 
 if TYPE_CHECKING:

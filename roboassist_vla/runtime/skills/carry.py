@@ -31,7 +31,7 @@ import mink
 import numpy as np
 
 from roboassist_vla.control import ArmIK, ArmIKConfig, PalmTarget
-from roboassist_vla.data.experts.grasp import GRASP_STYLES
+from roboassist_vla.grasping.styles import GRASP_STYLES
 from roboassist_vla.runtime.expert_view import ExpertView
 
 # The carried palm site, robot frame, m: at most 0.24 m ahead (the policy's envelope is 0.30 m);
