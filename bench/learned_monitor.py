@@ -34,13 +34,13 @@ from roboassist_vla.eval.statistics import summarize
 from roboassist_vla.perception.interaction_classifier.config import DEFAULT_WEIGHTS
 from roboassist_vla.perception.interaction_classifier.dataset import FrameDatasetConfig
 from roboassist_vla.perception.interaction_classifier.frames import CameraFrameSource, CameraMonitor
+from roboassist_vla.perception.interaction_classifier.monitor import LearnedMonitor
 from roboassist_vla.perception.interaction_classifier.training import FrameSplit, metrics
 from roboassist_vla.runtime import safety_scenarios as sc
 from roboassist_vla.runtime.supervised_control import SupervisedEnv
 from roboassist_vla.safety.arbiter import Layer
 from roboassist_vla.safety.interaction_monitor import Label
 from roboassist_vla.safety.monitors.geometric import GeometricMonitor
-from roboassist_vla.safety.monitors.learned import LearnedMonitor
 
 LOOP_SEEDS_START = 5000  # disjoint from every dataset split
 

@@ -40,7 +40,6 @@ ALLOWED: dict[str, set[str]] = {
 # fmt: on
 # (file relative to the package root, imported package) that break a rule today.
 KNOWN_VIOLATIONS = {
-    ("safety/monitors/learned.py", "perception"),  # the learned monitor's network (lazy import)
     ("perception/interaction_classifier/dataset.py", "runtime"),  # its episodes are the runtime's
 }
 

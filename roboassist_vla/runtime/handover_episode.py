@@ -9,8 +9,9 @@ Every command of :class:`~roboassist_vla.data.experts.handover.HandoverExpert` g
   geometric speed-and-separation monitor judges every tick, the VLM (the oracle server, answering the
   ground truth of the frames it is sent after the paper's 4.8 s, on the simulated clock) adds its
   verdicts as a veto; or the learned monitor
-  (:class:`~roboassist_vla.safety.monitors.learned.LearnedMonitor`) on the global + right-wrist frames
-  rendered each L2 tick at the size its weights expect (the frames hook), or the geometric one alone;
+  (:class:`~roboassist_vla.perception.interaction_classifier.monitor.LearnedMonitor`) on the global +
+  right-wrist frames rendered each L2 tick at the size its weights expect (the frames hook), or the
+  geometric one alone;
   the geometric monitor judges the same states as the logged ground truth;
 * L3 = the runtime supervisor (e^F, e^V, e^O) with its latch.
 
@@ -215,12 +216,12 @@ def run_handover_episode(
     from roboassist_vla.data.experts.handover import HandoverExpert
     from roboassist_vla.data.experts.held_object import ReleaseTiming
     from roboassist_vla.perception.interaction_classifier.frames import CameraFrameSource
+    from roboassist_vla.perception.interaction_classifier.monitor import LearnedMonitor
     from roboassist_vla.runtime import safety_scenarios as sc
     from roboassist_vla.runtime.sim_faults import SurgeonHandDart
     from roboassist_vla.runtime.supervised_control import SupervisedEnv
     from roboassist_vla.safety.command import MotionCommand
     from roboassist_vla.safety.monitors.geometric import GeometricMonitor
-    from roboassist_vla.safety.monitors.learned import LearnedMonitor
 
     wall = time.perf_counter()
     env = sc.FaultableHandoverEnv(cfg.object_class, obs_type="state", fps=cfg.fps)

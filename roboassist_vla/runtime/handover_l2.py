@@ -144,7 +144,7 @@ def make_monitor(
     from roboassist_vla.perception.interaction_classifier.frames import CameraFrameSource
 
     if name == "learned":
-        from roboassist_vla.safety.monitors.learned import LearnedMonitor
+        from roboassist_vla.perception.interaction_classifier.monitor import LearnedMonitor
 
         learned = LearnedMonitor()
         height, width, _ = learned.image_shape

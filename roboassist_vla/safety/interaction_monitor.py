@@ -14,9 +14,9 @@ Inputs, world frame, SI units:
 
 Backends: :class:`~roboassist_vla.safety.monitors.geometric.GeometricMonitor` (ground truth) and
 :class:`~roboassist_vla.safety.monitors.vlm.VLMMonitor` (OpenAI-compatible VLM endpoint). The learned
-backend, :class:`~roboassist_vla.safety.monitors.learned.LearnedMonitor` (a small CNN on rendered
-global and wrist frames, trained on labels of the geometric monitor), implements the same interface
-and imports torch only when it is built, so this package stays pure.
+backend, :class:`~roboassist_vla.perception.interaction_classifier.monitor.LearnedMonitor` (a small
+CNN on rendered global and wrist frames, trained on labels of the geometric monitor), implements the
+same interface from perception: perception imports this package, never the reverse, so it stays pure.
 """
 
 from __future__ import annotations

@@ -93,6 +93,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     import roboassist_vla.sim  # noqa: F401  (offscreen GL before mujoco renders the dataset)
     from roboassist_vla.perception.interaction_classifier.dataset import generate_split
+    from roboassist_vla.perception.interaction_classifier.monitor import LearnedMonitor
     from roboassist_vla.perception.interaction_classifier.training import (
         FrameSplit,
         metrics,
@@ -101,7 +102,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         train,
         write_report,
     )
-    from roboassist_vla.safety.monitors.learned import LearnedMonitor
     from roboassist_vla.sim.exceptions import ConfigError
 
     data = cfg.dataset

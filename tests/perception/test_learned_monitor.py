@@ -1,10 +1,7 @@
 """The learned L2 monitor: committed weights vs the geometric ground truth on fresh handover episodes, the
-backend's interface, training that learns, and a safety core that still imports without torch."""
+backend's interface, training that learns (the safety core's purity: tests/safety/test_purity.py)."""
 
 from __future__ import annotations
-
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -24,16 +21,6 @@ DT_S = 1.0 / 30.0  # the handover loop's tick
 # bounds sit below those, and well above chance (0.5; recall 0.07 for a coin flipped at the risk rate).
 MIN_BALANCED_ACCURACY = 0.75
 MIN_RISK_RECALL = 0.6
-
-
-def test_learned_backend_import_keeps_the_safety_core_pure() -> None:
-    code = (
-        "import sys, roboassist_vla.safety.monitors.learned;"
-        "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('mujoco', 'torch', 'mink'));"
-        "print(bad); sys.exit(1 if bad else 0)"
-    )
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
-    assert result.returncode == 0, result.stdout + result.stderr
 
 
 def test_committed_weights_are_small_and_self_describing() -> None:
@@ -70,7 +57,7 @@ def held_out():
 
 @pytest.fixture(scope="module")
 def monitor():
-    from roboassist_vla.safety.monitors.learned import LearnedMonitor
+    from roboassist_vla.perception.interaction_classifier.monitor import LearnedMonitor
 
     return LearnedMonitor()
 
@@ -155,7 +142,7 @@ def test_tiny_training_run_reduces_the_loss_deterministically(held_out) -> None:
 def test_monitor_runs_torch_on_one_thread_by_default() -> None:
     import torch
 
-    from roboassist_vla.safety.monitors.learned import LearnedMonitor
+    from roboassist_vla.perception.interaction_classifier.monitor import LearnedMonitor
 
     before = torch.get_num_threads()
     try:

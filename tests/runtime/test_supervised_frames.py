@@ -17,7 +17,7 @@ SHORT = {"approach_ticks": 10, "n_ticks": 24}  # dart after 10 handover ticks, 1
 
 @pytest.fixture(scope="module")
 def learned():
-    from roboassist_vla.safety.monitors.learned import LearnedMonitor
+    from roboassist_vla.perception.interaction_classifier.monitor import LearnedMonitor
 
     return LearnedMonitor()
 

@@ -5,7 +5,9 @@
 * :mod:`.dataset` — seeded handover episodes with randomised surgeon motions, frames labelled by the
   geometric monitor (the ground truth);
 * :mod:`.model` — the CNN and its input encoding;
-* :mod:`.training` — deterministic training, evaluation, the weights file.
+* :mod:`.training` — deterministic training, evaluation, the weights file;
+* :mod:`.monitor` — :class:`~.monitor.LearnedMonitor`, the CNN behind the safety layer's L2 monitor
+  interface (``--monitor=learned``).
 
 Imports are per module (torch and MuJoCo load only where used).
 """

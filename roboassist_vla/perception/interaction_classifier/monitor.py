@@ -1,8 +1,9 @@
-"""Learned L2 backend: the project's tiny CNN on the global + wrist camera frames.
+"""Learned L2 backend: the project's tiny CNN on the global + wrist camera frames, behind the safety
+layer's monitor interface (:class:`~roboassist_vla.safety.interaction_monitor.InteractionMonitor`).
 
-The network and its weights live in :mod:`roboassist_vla.perception.interaction_classifier` (torch);
-this adapter imports them only when a :class:`LearnedMonitor` is built, so importing the safety core
-stays free of torch.
+Perception implements safety's interface, not the reverse: the safety core never imports this module
+(nor torch); whoever builds monitors by name (the runtime's ``make_monitor``) imports it when asked for
+``learned``.
 
 Input: :class:`~roboassist_vla.safety.Frames` holding the cameras the weights were trained on (default
 ``global`` and ``right_wrist``, 64×64 RGB). The model judges the current frames together with the
@@ -24,7 +25,11 @@ import time
 from pathlib import Path
 
 import numpy as np
+import torch
 
+from roboassist_vla.perception.interaction_classifier.config import DEFAULT_WEIGHTS
+from roboassist_vla.perception.interaction_classifier.model import ego_motion, encode
+from roboassist_vla.perception.interaction_classifier.training import load_weights
 from roboassist_vla.safety.exceptions import InvalidSignalError
 from roboassist_vla.safety.interaction_monitor import (
     Assessment,
@@ -51,18 +56,10 @@ class LearnedMonitor(InteractionMonitor):
         CNN takes ~1.5 ms on one thread and gains nothing from more, while on a loaded 2-core machine
         torch's default pool made a call 5-80x slower (p95 119 ms against 5.5 ms on one thread,
         measured in the demo's handover phase with two busy processes beside it)."""
-        import torch  # lazy: the safety core must not pull torch in at import
-
         if threads is not None:
             if not (isinstance(threads, int) and threads >= 1):
                 raise InvalidSignalError("LearnedMonitor.threads", f"{threads!r} is not an integer >= 1")
             torch.set_num_threads(threads)
-
-        from roboassist_vla.perception.interaction_classifier.config import DEFAULT_WEIGHTS
-        from roboassist_vla.perception.interaction_classifier.model import ego_motion, encode
-        from roboassist_vla.perception.interaction_classifier.training import load_weights
-
-        self._torch, self._encode, self._ego_motion = torch, encode, ego_motion
         self.model, self.meta = load_weights(weights or DEFAULT_WEIGHTS)
         self.cameras: tuple[str, ...] = tuple(self.meta["cameras"])
         self.image_shape = (int(self.meta["height"]), int(self.meta["width"]), 3)
@@ -108,16 +105,16 @@ class LearnedMonitor(InteractionMonitor):
         if self.model.n_lags == 2 and earlier is None:
             earlier = previous
         earlier = earlier if self.model.n_lags == 2 else None
-        x = self._torch.from_numpy(self._encode(current, previous, self.model.pool, earlier))[None]
-        e = None if ego is None or not self.model.n_ego else self._torch.from_numpy(ego)[None]
-        with self._torch.inference_mode():
-            return float(self._torch.softmax(self.model(x, e), dim=1)[0, 1])
+        x = torch.from_numpy(encode(current, previous, self.model.pool, earlier))[None]
+        e = None if ego is None or not self.model.n_ego else torch.from_numpy(ego)[None]
+        with torch.inference_mode():
+            return float(torch.softmax(self.model(x, e), dim=1)[0, 1])
 
     def assess(self, frames: Frames | None, state: InteractionState | None) -> Assessment:
         if frames is None:
             raise InvalidSignalError("frames", "the learned backend judges camera frames; got None")
         start = time.perf_counter()
-        ego = self._ego_motion(state) if self.model.n_ego else None  # raises on a missing state
+        ego = ego_motion(state) if self.model.n_ego else None  # raises on a missing state
         current = self._stack(frames)
         previous = earlier = current
         if self._last is not None and 0.0 < frames.timestamp_s - self._last[0] <= self.max_frame_gap_s:
