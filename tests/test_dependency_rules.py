@@ -1,9 +1,9 @@
 """The package dependency rules of docs/ARCHITECTURE.md ("Dependency rules"), checked on every import
 statement of ``roboassist_vla`` (module-level and function-local alike, read with ``ast``).
 
-Each package may import only the packages listed for it. The few imports that break a rule today are
-listed by file in :data:`KNOWN_VIOLATIONS` (issue [H], item 8, says how each goes away); the test fails on
-a new violation, and also once a listed one is gone, so that the list stays true.
+Each package may import only the packages listed for it. An import that breaks a rule and cannot be fixed
+at once is listed by file in :data:`KNOWN_VIOLATIONS` (empty today); the test fails on a new violation,
+and also once a listed one is gone, so that the list stays true.
 """
 
 from __future__ import annotations
@@ -38,10 +38,9 @@ ALLOWED: dict[str, set[str]] = {
              "sim"},
 }
 # fmt: on
-# (file relative to the package root, imported package) that break a rule today.
-KNOWN_VIOLATIONS = {
-    ("perception/interaction_classifier/dataset.py", "runtime"),  # its episodes are the runtime's
-}
+# (file relative to the package root, imported package) that break a rule today: none. A break that
+# cannot be fixed at once is listed here with the reason, and the test fails once it is gone.
+KNOWN_VIOLATIONS: set[tuple[str, str]] = set()
 
 
 def project_imports(path: Path) -> set[str]:

@@ -92,7 +92,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     import torch
 
     import roboassist_vla.sim  # noqa: F401  (offscreen GL before mujoco renders the dataset)
-    from roboassist_vla.perception.interaction_classifier.dataset import generate_split
+    from roboassist_vla.eval.interaction_frames import generate_split
     from roboassist_vla.perception.interaction_classifier.monitor import LearnedMonitor
     from roboassist_vla.perception.interaction_classifier.training import (
         FrameSplit,
@@ -131,7 +131,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "git_revision": git_revision(),
         "data": "HandoverEnv at 30 Hz, the scripted handover expert under L3 + L2 (geometric monitor "
         "acting), frames rendered each L2 tick through the frames hook, labels = the geometric monitor "
-        "on the same state; surgeon motions per seed: perception.interaction_classifier.dataset",
+        "on the same state; surgeon motions per seed: eval.interaction_frames",
         "input": "frame change over one tick per camera (pooled), the robot's right-arm velocities "
         "(9, m/s), see model.py",
         "threshold_rule": f"best val risk recall with val false alarms <= {cfg.train.max_false_alarm}",

@@ -6,8 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from roboassist_vla.eval.interaction_frames import record_episode, sample_episode
 from roboassist_vla.perception.interaction_classifier.config import DEFAULT_WEIGHTS, TrainConfig
-from roboassist_vla.perception.interaction_classifier.dataset import FrameDatasetConfig, sample_episode
+from roboassist_vla.perception.interaction_classifier.dataset import FrameDatasetConfig
 from roboassist_vla.safety.config import HandoverConfig
 from roboassist_vla.safety.exceptions import InvalidSignalError
 from roboassist_vla.safety.handover_regulator import HandoverMode, HandoverRegulator
@@ -47,9 +48,6 @@ def test_splits_are_disjoint_and_never_the_benchmarks_seeds() -> None:
 @pytest.fixture(scope="module")
 def held_out():
     """Freshly recorded handover episodes (geometric monitor in the loop), one per hazard kind."""
-    import roboassist_vla.sim  # noqa: F401
-    from roboassist_vla.perception.interaction_classifier.dataset import record_episode
-
     assert {sample_episode(s).kind for s in HELD_OUT_SEEDS} == {"dart", "flinch", "sudden_reach"}
     cfg = FrameDatasetConfig()
     return [record_episode(s, cfg.cameras, (cfg.height, cfg.width), keep_states=True) for s in HELD_OUT_SEEDS]

@@ -2,8 +2,9 @@
 
 * :mod:`.frames` — render the cameras of a running env into :class:`~roboassist_vla.safety.Frames`
   and judge them with any L2 backend (the glue a camera-based monitor needs in the sim loop);
-* :mod:`.dataset` — seeded handover episodes with randomised surgeon motions, frames labelled by the
-  geometric monitor (the ground truth);
+* :mod:`.dataset` — the frame dataset: splits by seed, the stored layout (the episodes, handover
+  runs with randomised surgeon motions labelled by the geometric monitor, are recorded by
+  :mod:`roboassist_vla.eval.interaction_frames`);
 * :mod:`.model` — the CNN and its input encoding;
 * :mod:`.training` — deterministic training, evaluation, the weights file;
 * :mod:`.monitor` — :class:`~.monitor.LearnedMonitor`, the CNN behind the safety layer's L2 monitor
