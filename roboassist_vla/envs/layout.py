@@ -23,6 +23,7 @@ simulation's own (MuJoCo joint and actuator names).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -100,6 +101,15 @@ class ActionLayout:
         base = tuple(b + POSITION_SUFFIX for b in BASE_STATE) if self.base else ()
         return (*(m + POSITION_SUFFIX for m in self.motor_names()), *base)
 
+    def action_index(self, names: Sequence[str]) -> list[int]:
+        """Positions of the entries ``names`` (arm joint, hand actuator or base command names) in the
+        action; raises ``KeyError`` naming one this layout does not have."""
+        return _positions(self.action_names(), names)
+
+    def state_index(self, names: Sequence[str]) -> list[int]:
+        """Positions of the entries ``names`` (joint or base state names) in ``observation.state``."""
+        return _positions(self.state_names(), names)
+
     @property
     def action_dim(self) -> int:
         return len(self.action_names())
@@ -107,3 +117,8 @@ class ActionLayout:
     @property
     def state_dim(self) -> int:
         return len(self.state_names())
+
+
+def _positions(order: Sequence[str], names: Sequence[str]) -> list[int]:
+    position = {name: i for i, name in enumerate(order)}
+    return [position[name] for name in names]

@@ -25,16 +25,18 @@ import mujoco
 import numpy as np
 
 from roboassist_vla.control import WholeBodyCommand
+from roboassist_vla.envs.layout import hand_actuator_names
 from roboassist_vla.envs.workflow import WorkflowEnv
 from roboassist_vla.runtime.handover_l2 import HandoverL2
 from roboassist_vla.runtime.proprioception import G1_MONITORED_LINKS, ProprioceptionReader
+from roboassist_vla.runtime.skills.context import arm_action_index
 from roboassist_vla.runtime.supervised_whole_body import SupervisedWholeBody
 from roboassist_vla.safety.arbiter import ArbiterResult, InterventionLog, SafetyArbiter
 from roboassist_vla.safety.command import BaseVelocity, MotionCommand
 from roboassist_vla.safety.config import SafetyConfig
 from roboassist_vla.safety.navigation_regulator import NavigationRegulator
 from roboassist_vla.safety.runtime_supervisor import RuntimeSupervisor, SupervisorStatus
-from roboassist_vla.sim.robot import G1_BODY_JOINTS
+from roboassist_vla.sim.robot import G1_BODY_JOINTS, RIGHT_ARM_JOINTS
 
 
 @dataclass
@@ -78,7 +80,12 @@ class BodySupervision:
             self.l3 = l3
             arm = env.layout.arm_joints()
             self._arm_in_body = np.array([G1_BODY_JOINTS.index(j) for j in arm])
-            self._right_side = env.layout.sides.index("right")
+            # Where the entries sit in the env's action, by name (layout order: left, then right).
+            self._arms = arm_action_index(env)
+            self._hands = env.layout.action_index(env.layout.hand_actuators())
+            self._right_arm = env.layout.action_index(RIGHT_ARM_JOINTS)
+            self._right_hand = env.layout.action_index(hand_actuator_names("right"))
+            self._hand_ids = {a: env.model.actuator(a).id for a in env.layout.hand_actuators()}
 
     @property
     def latched(self) -> bool:
@@ -114,7 +121,7 @@ class BodySupervision:
         if not self.l3:
             status = status.bypassed()
         v = action[-3:]
-        arms = np.concatenate([action[13 * i : 13 * i + 7] for i in range(2)])
+        arms = np.asarray(action)[self._arms]
         decision = None if self.l2 is None else self.l2.decide(env.data, env.time, self.handover_active())
         command = MotionCommand(base=BaseVelocity(*(float(x) for x in v)), arm_targets=arms,
                                 handover_nominal=decision is not None)  # fmt: skip
@@ -125,19 +132,18 @@ class BodySupervision:
         if result.command.hold:
             hold = self.supervisor.hold_posture
             assert hold is not None, "latched without a hold posture"
-            for i in range(2):
-                out[13 * i : 13 * i + 7] = hold[self._arm_in_body[7 * i : 7 * i + 7]]
-                hand = env.layout.hand_actuators()[6 * i : 6 * i + 6]
-                out[13 * i + 7 : 13 * i + 13] = [env.data.ctrl[env.model.actuator(a).id] for a in hand]
+            out[self._arms] = hold[self._arm_in_body]
+            out[self._hands] = self._servo_targets(env.layout.hand_actuators())
             out[-3:] = 0.0
             return out
         if decision is not None and not decision.allows_nominal:
             assert self.l2 is not None
-            k = self._right_side
-            r = 13 * k
-            out[r : r + 7] = self.l2.arm_targets(env.data, result.command.ee_velocity, env.control_dt)
-            hand = env.layout.hand_actuators()[6 * k : 6 * k + 6]  # the right hand's servos keep theirs
-            out[r + 7 : r + 13] = [env.data.ctrl[env.model.actuator(a).id] for a in hand]
+            out[self._right_arm] = self.l2.arm_targets(env.data, result.command.ee_velocity, env.control_dt)
+            out[self._right_hand] = self._servo_targets(hand_actuator_names("right"))  # servos keep theirs
         b = result.command.base
         out[-3:] = (b.vx, b.vy, b.yaw_rate)
         return out
+
+    def _servo_targets(self, actuators: tuple[str, ...]) -> list[float]:
+        """The hand servos' current position targets (``data.ctrl``, rad), in ``actuators`` order."""
+        return [float(self.env.data.ctrl[self._hand_ids[a]]) for a in actuators]

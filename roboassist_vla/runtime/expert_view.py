@@ -52,9 +52,9 @@ class ExpertView:
         self.arms = arms
         self.held_start = HeldState()
         self._area = target_area
-        # Each side's 13 action (and state) entries in the env's layout.
-        self._slices = [slice(13 * env.layout.sides.index(s), 13 * env.layout.sides.index(s) + 13)
-                        for s in self.layout.sides]  # fmt: skip
+        # Where this view's action (and state) entries sit in the env's, by name.
+        self._action_index = env.layout.action_index(self.layout.motor_names())
+        self._state_index = env.layout.state_index(self.layout.state_names())
 
     # What the experts read, passed through from the env.
     @property
@@ -101,13 +101,11 @@ class ExpertView:
         """The workflow env's action for an expert ``action`` (this view's layout): the other arm and
         hand keep ``hold`` (a full action, whose base velocity part is ignored), base velocity zero."""
         out = np.array(hold, dtype=np.float64, copy=True)
-        action = np.asarray(action, dtype=np.float64).reshape(-1)
-        for k, part in enumerate(self._slices):
-            out[part] = action[13 * k : 13 * k + 13]
+        out[self._action_index] = np.asarray(action, dtype=np.float64).reshape(-1)
         out[-3:] = 0.0
         return out
 
     def observation(self, obs: dict[str, Any]) -> dict[str, Any]:
         """The env's observation in this view's layout (``agent_pos``: its sides' joints; images as is)."""
         state = np.asarray(obs["agent_pos"])
-        return {**obs, "agent_pos": np.concatenate([state[part] for part in self._slices])}
+        return {**obs, "agent_pos": state[self._state_index]}

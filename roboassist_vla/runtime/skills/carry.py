@@ -60,9 +60,10 @@ class CarryStow:
                         mocap_source=view.data)  # fmt: skip
         self._joints = view.layout.arm_joints()
         self._qadr = np.array([view.model.joint(j).qposadr[0] for j in self._joints])
-        self._arm = np.asarray(last_action[:7], dtype=float).copy()
+        last = np.asarray(last_action, dtype=float)
+        self._arm = last[view.layout.action_index(self._joints)]
         ranges = np.array([view.model.actuator(a).ctrlrange for a in view.layout.hand_actuators()])
-        hand = np.asarray(last_action[7:13], dtype=float)
+        hand = last[view.layout.action_index(view.layout.hand_actuators())]
         style = GRASP_STYLES.get(view.target)
         self.hand = firm_hand(ranges, hand) if style is not None and style.palm == "side" else hand
         palm = self.ik.palm_pose(self._commanded_qpos(), self.side)

@@ -92,5 +92,4 @@ def ready_action(env: WorkflowEnv) -> np.ndarray:
 def arm_action_index(env: WorkflowEnv) -> np.ndarray:
     """Positions of the arm joint targets in the workflow env's action, in ``layout.arm_joints()``
     order (read from the layout's action names)."""
-    position = {name: i for i, name in enumerate(env.layout.action_names())}
-    return np.array([position[joint] for joint in env.layout.arm_joints()])
+    return np.array(env.layout.action_index(env.layout.arm_joints()))
