@@ -1,16 +1,14 @@
 """The learned L2 monitor: committed weights vs the geometric ground truth on fresh handover episodes, the
-backend's interface, training that learns, and a safety core that still imports without torch."""
+backend's interface, training that learns (the safety core's purity: tests/safety/test_purity.py)."""
 
 from __future__ import annotations
-
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
+from roboassist_vla.eval.interaction_frames import record_episode, sample_episode
 from roboassist_vla.perception.interaction_classifier.config import DEFAULT_WEIGHTS, TrainConfig
-from roboassist_vla.perception.interaction_classifier.dataset import FrameDatasetConfig, sample_episode
+from roboassist_vla.perception.interaction_classifier.dataset import FrameDatasetConfig
 from roboassist_vla.safety.config import HandoverConfig
 from roboassist_vla.safety.exceptions import InvalidSignalError
 from roboassist_vla.safety.handover_regulator import HandoverMode, HandoverRegulator
@@ -24,16 +22,6 @@ DT_S = 1.0 / 30.0  # the handover loop's tick
 # bounds sit below those, and well above chance (0.5; recall 0.07 for a coin flipped at the risk rate).
 MIN_BALANCED_ACCURACY = 0.75
 MIN_RISK_RECALL = 0.6
-
-
-def test_learned_backend_import_keeps_the_safety_core_pure() -> None:
-    code = (
-        "import sys, roboassist_vla.safety.monitors.learned;"
-        "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('mujoco', 'torch', 'mink'));"
-        "print(bad); sys.exit(1 if bad else 0)"
-    )
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
-    assert result.returncode == 0, result.stdout + result.stderr
 
 
 def test_committed_weights_are_small_and_self_describing() -> None:
@@ -60,9 +48,6 @@ def test_splits_are_disjoint_and_never_the_benchmarks_seeds() -> None:
 @pytest.fixture(scope="module")
 def held_out():
     """Freshly recorded handover episodes (geometric monitor in the loop), one per hazard kind."""
-    import roboassist_vla.sim  # noqa: F401
-    from roboassist_vla.perception.interaction_classifier.dataset import record_episode
-
     assert {sample_episode(s).kind for s in HELD_OUT_SEEDS} == {"dart", "flinch", "sudden_reach"}
     cfg = FrameDatasetConfig()
     return [record_episode(s, cfg.cameras, (cfg.height, cfg.width), keep_states=True) for s in HELD_OUT_SEEDS]
@@ -70,7 +55,7 @@ def held_out():
 
 @pytest.fixture(scope="module")
 def monitor():
-    from roboassist_vla.safety.monitors.learned import LearnedMonitor
+    from roboassist_vla.perception.interaction_classifier.monitor import LearnedMonitor
 
     return LearnedMonitor()
 
@@ -155,7 +140,7 @@ def test_tiny_training_run_reduces_the_loss_deterministically(held_out) -> None:
 def test_monitor_runs_torch_on_one_thread_by_default() -> None:
     import torch
 
-    from roboassist_vla.safety.monitors.learned import LearnedMonitor
+    from roboassist_vla.perception.interaction_classifier.monitor import LearnedMonitor
 
     before = torch.get_num_threads()
     try:
