@@ -111,3 +111,12 @@ class UnknownTask(PlannerError):  # noqa: N818 (mink-style names: the class says
     def __init__(self, task_id: str) -> None:
         self.task_id = task_id
         super().__init__(f"unknown robot task id {task_id!r}")
+
+
+class CalibrationFileError(PlannerError):
+    """A skill calibration file is missing or malformed; ``field`` is a dotted path into it."""
+
+    def __init__(self, source: str, field: str, reason: str) -> None:
+        self.source = source
+        self.field = field
+        super().__init__(f"calibration file {source}: field {field!r}: {reason}")

@@ -9,6 +9,14 @@ corrections, the request-order update, scene disturbances) is drawn from the see
 every method faces the same episode for the same seed; skill outcomes come from a second stream
 seeded the same way.
 
+Skills: by default each succeeds with a built-in rate and takes a duration drawn uniformly from a
+built-in range (``navigate_success``, ``navigate_s``, ...; assumed, not measured). With
+``calibration_path`` (a file of :mod:`roboassist_vla.planner.skill_calibration`, measured in physics)
+every skill the file names is drawn from it instead — outcome, then an observed duration of that
+outcome, then whether the failure latched L3, after which the robot is held (no motion permitted)
+until the budget ends, as in a deployment without an operator reset; skills it does not name keep
+the built-in values and are listed in ``EpisodeResult.uncalibrated_skills``.
+
 Surgeon: stage k lasts d_k ~ U(duration_s) (with probability ``p_overrun`` it overruns by a
 fraction of its maximum); at its completion the surgeon says so (voice, probability ``p_voice``)
 and the event detector may see it (``p_visual``), each after a random delay; a false detection
@@ -40,6 +48,7 @@ from __future__ import annotations
 import heapq
 import random
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import Any, Protocol
 
 from roboassist_vla.planner.evidence import EvidenceEvent, ExplicitConfirmation, VisualEvent, VoiceUtterance
@@ -55,8 +64,9 @@ from roboassist_vla.planner.observations import (
     TaskFeedback,
 )
 from roboassist_vla.planner.robot_task import RobotTask, TaskStatus
+from roboassist_vla.planner.skill_calibration import SkillCalibration, SkillDraw, cached_skill_calibration
 from roboassist_vla.planner.utterance_generator import Intent, surgeon_utterance
-from roboassist_vla.planner.vocabulary import HANDOVER_SLOTS, HANDS, STANDBY, STERILE_TABLE
+from roboassist_vla.planner.vocabulary import HANDOVER_SLOTS, HANDS, LOCATIONS, STANDBY, STERILE_TABLE
 from roboassist_vla.planner.workflow_knowledge import (
     DeliveryMode,
     NeedSpec,
@@ -77,6 +87,7 @@ class Method(Protocol):
 
 NEEDS_DRAWS = ("first", "window")
 UPDATE_TARGETS = ("any", "later")
+BUDGET_RULES = ("surgeon", "nominal")
 
 
 @dataclass(frozen=True)
@@ -102,6 +113,8 @@ class SymbolicEpisodeConfig:
     #: or a "still going" statement about the stage's node (none of them confirms it).
     p_chatter: float = 0.5
     p_relocation: float = 0.2
+    #: Where the robot's base starts (a location of the vocabulary).
+    robot_start: str = STANDBY
     navigate_success: float = 0.995
     grasp_success: float = 0.95
     place_success: float = 0.98
@@ -114,6 +127,12 @@ class SymbolicEpisodeConfig:
     #: + the wait until the completion is observable: the first evidence delay, or the explicit
     #: confirmation) + this many seconds per need for the robot.
     budget_per_need_s: float = 15.0
+    #: ``surgeon``: the budget above; ``nominal``: Σ over stages of the nominal maximum duration +
+    #: ``budget_per_need_s`` per need (the deployment runtime's budget, for runs that replicate it).
+    budget_rule: str = "surgeon"
+    #: A skill calibration file measured in physics (``planner/skill_calibration.py``); None ⇒ the
+    #: built-in skill rates and durations above.
+    calibration_path: Path | None = None
     tick_s: float = 2.0
     #: Time for the executor to bring an interrupted skill to a safe stop and report the state.
     interrupt_report_s: float = 0.3
@@ -144,6 +163,11 @@ class SymbolicEpisodeConfig:
             raise ValueError(f"needs_draw={self.needs_draw!r} must be one of {list(NEEDS_DRAWS)}")
         if self.update_target not in UPDATE_TARGETS:
             raise ValueError(f"update_target={self.update_target!r} must be one of {list(UPDATE_TARGETS)}")
+        if self.robot_start not in LOCATIONS:
+            raise ValueError(f"robot_start={self.robot_start!r} must be one of {list(LOCATIONS)}")
+        if self.budget_rule not in BUDGET_RULES:
+            raise ValueError(f"budget_rule={self.budget_rule!r} must be one of {list(BUDGET_RULES)}")
+        self.calibration()  # a bad file fails here, naming its field, not in the first episode
         lo, hi = self.update_window
         if not 0 <= lo <= hi:
             raise ValueError(f"update_window={self.update_window} must satisfy 0 ≤ low ≤ high")
@@ -151,6 +175,10 @@ class SymbolicEpisodeConfig:
     def planning_time(self, call: PlanningCall) -> float:
         """Seconds the runtime waits for ``call`` under ``latency``."""
         return self.latency.call_time(call)
+
+    def calibration(self) -> SkillCalibration | None:
+        """The skill calibration of ``calibration_path`` (read once per file version), or None."""
+        return cached_skill_calibration(self.calibration_path) if self.calibration_path else None
 
     def skill_model(self, skill: str) -> tuple[float, tuple[float, float]]:
         kind = "grasp" if skill.startswith("grasp_") else skill
@@ -212,6 +240,12 @@ class EpisodeResult:
     planning_calls: tuple[PlanningCall, ...] = ()
     #: ``post_update_tokens`` minus the input served from the prompt cache (reported beside it).
     post_update_uncached_tokens: int = 0
+    #: With a calibration file: the dispatched skills it does not name (drawn from the built-ins).
+    uncalibrated_skills: tuple[str, ...] = ()
+    #: With a calibration file: when a failed try latched L3 and the robot was held from then on.
+    held_since: float | None = None
+    #: Every try the executor ran: (skill, "completed" | "failed" | "canceled", start s, end s).
+    skill_tries: tuple[tuple[str, str, float, float], ...] = ()
 
 
 def trial_procedure(procedure: Procedure, config: SymbolicEpisodeConfig, rng: random.Random) -> Procedure:
@@ -262,7 +296,11 @@ def draw_episode(seed: int, config: SymbolicEpisodeConfig, workflow: WorkflowKno
         )
     nominal = sum(s.expected_duration_s for s in procedure.stages)
     update_at = rng.uniform(*config.update_window) * nominal if config.order_update else None
-    budget = surgeon_time(stages, procedure, config) + config.budget_per_need_s * len(procedure.needs)
+    robot_time = config.budget_per_need_s * len(procedure.needs)
+    if config.budget_rule == "nominal":
+        budget = sum(s.duration_s[1] for s in procedure.stages) + robot_time
+    else:
+        budget = surgeon_time(stages, procedure, config) + robot_time
     reloc = rng.uniform(0.1, 0.6) * budget if rng.random() < config.p_relocation else None
     return EpisodeSpec(
         seed,
@@ -316,6 +354,8 @@ class _Running:
     task: RobotTask
     start: float
     end: float
+    #: The calibrated try's outcome, drawn at dispatch (its duration depends on it); None ⇒ built-in.
+    draw: SkillDraw | None = None
 
 
 @dataclass
@@ -345,11 +385,16 @@ class _Episode:
     update_latency: float | None = None
     calls: list[tuple[float, PlanningCall]] = field(default_factory=list)
     busy_until: float = 0.0
+    calibration: SkillCalibration | None = field(init=False)
+    uncalibrated: set[str] = field(default_factory=set)
+    held_since: float | None = None
+    tries: list[tuple[str, str, float, float]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         proc = self.spec.procedure
-        self.world = WorldState.from_layout(STANDBY, proc.initial_object_sites())
+        self.world = WorldState.from_layout(self.config.robot_start, proc.initial_object_sites())
         self.rng = random.Random(f"skills-{self.spec.seed}")
+        self.calibration = self.config.calibration()
         self.stage_done = [False] * len(proc.stages)
         self.required = list(proc.needs)
 
@@ -453,9 +498,16 @@ class _Episode:
                 TaskFeedback(task.task_id, TaskStatus.FAILED, self.world, "precondition failed")
             )
             return
-        _, (lo, hi) = self.config.skill_model(task.skill)
-        end = self.time + self.rng.uniform(lo, hi)
-        self.running = _Running(task, self.time, end)
+        stats = self.calibration.skills.get(task.skill) if self.calibration else None
+        if stats is not None:
+            draw: SkillDraw | None = stats.draw(self.rng)
+            end = self.time + draw.duration_s
+        else:
+            if self.calibration is not None:
+                self.uncalibrated.add(task.skill)
+            _, (lo, hi) = self.config.skill_model(task.skill)
+            draw, end = None, self.time + self.rng.uniform(lo, hi)
+        self.running = _Running(task, self.time, end, draw)
         self.at(end, "task_done", task.task_id)
 
     def interrupt(self, task_id: str) -> None:
@@ -466,6 +518,7 @@ class _Episode:
         if run.task.skill in ("navigate", "retreat") and progress >= 0.5:
             self.world = self.world.apply(run.task.effect)
         self.running = None
+        self.tries.append((run.task.skill, TaskStatus.CANCELED.value, run.start, self.time))
         # The executor brings the skill to a safe stop and reports the resulting state shortly after.
         self.at(
             self.time + self.config.interrupt_report_s,
@@ -479,17 +532,32 @@ class _Episode:
             return
         self.running = None
         task = run.task
-        success, _ = self.config.skill_model(task.skill)
-        if self.world.unmet(task.precondition):
-            self.feedback.append(TaskFeedback(task_id, TaskStatus.FAILED, self.world, "scene changed"))
-            return
-        if self.rng.random() >= success:
-            self.feedback.append(TaskFeedback(task_id, TaskStatus.FAILED, self.world, "skill failed"))
+        status, reason = self.outcome(run)
+        self.tries.append((task.skill, status.value, run.start, self.time))
+        if status is TaskStatus.FAILED:
+            self.feedback.append(TaskFeedback(task_id, status, self.world, reason))
             return
         self.world = self.world.apply(task.effect)
         self.feedback.append(TaskFeedback(task_id, TaskStatus.COMPLETED, self.world))
         if task.skill == "handover" or (task.skill == "place" and str(task.param("site")) in HANDOVER_SLOTS):
             self.on_delivery(str(task.param("object")), task.skill)
+
+    def outcome(self, run: _Running) -> tuple[TaskStatus, str]:
+        """A finished try's outcome: the scene may have changed under it, else the calibrated draw
+        made at dispatch (a latch holds the robot from now on), else the built-in success rate."""
+        if self.world.unmet(run.task.precondition):
+            return TaskStatus.FAILED, "scene changed"
+        if run.draw is not None:
+            if run.draw.success:
+                return TaskStatus.COMPLETED, ""
+            if run.draw.halted:
+                self.held_since = self.time
+                return TaskStatus.FAILED, "safety: L3 latched"
+            return TaskStatus.FAILED, "skill failed"
+        success, _ = self.config.skill_model(run.task.skill)
+        if self.rng.random() >= success:
+            return TaskStatus.FAILED, "skill failed"
+        return TaskStatus.COMPLETED, ""
 
     def on_delivery(self, obj: str, skill: str) -> None:
         need = next((n for n in self.required if n.obj == obj), None)
@@ -527,6 +595,7 @@ class _Episode:
             tuple(self.feedback),
             self.world,
             executor_idle=self.running is None,
+            motion_permitted=self.held_since is None,
         )
         if self.updates and self.update_accepted is None:
             self.update_accepted = self.time
@@ -602,6 +671,8 @@ class _Episode:
         aborted = getattr(state, "aborted", None)
         if aborted and not success:
             failure = f"{failure}; agent aborted: {aborted}"
+        if self.held_since is not None and not success:
+            failure = f"{failure}; robot held by an L3 latch since {self.held_since:.1f} s"
         post = [c for t, c in self.calls if self.update_accepted is not None and t >= self.update_accepted]
         model_latency = None
         if self.update_commit is not None and self.update_accepted is not None:
@@ -623,6 +694,9 @@ class _Episode:
             sum(c.regenerated for c in post),
             tuple(c for _, c in self.calls),
             sum(c.uncached_tokens for c in post),
+            tuple(sorted(self.uncalibrated)),
+            self.held_since,
+            tuple(self.tries),
         )
 
 
