@@ -38,7 +38,7 @@ from roboassist_vla.planner.baselines.scripted_fsm import ScriptedFSM
 from roboassist_vla.planner.history import PlanningCall
 from roboassist_vla.planner.observations import Dispatch, Interrupt, Observations
 from roboassist_vla.planner.skills import default_skill_library
-from roboassist_vla.planner.symbolic_episode import Method, SymbolicEpisodeConfig
+from roboassist_vla.planner.symbolic_episode import Method
 from roboassist_vla.planner.workflow_knowledge import Procedure, default_workflow
 from roboassist_vla.runtime.agent_log import AgentLog
 from roboassist_vla.runtime.body_supervision import BodySupervision
@@ -161,13 +161,7 @@ class Deployment:
         cfg, env = self.cfg, self.env
         wall = time.perf_counter()
         obs, info = env.reset(seed=cfg.seed)
-        surgeon_cfg = SymbolicEpisodeConfig(
-            order_update=cfg.surgeon.order_update, update_target=cfg.surgeon.update_target,
-            update_window=cfg.surgeon.update_window, p_voice=cfg.surgeon.p_voice,
-            p_visual=cfg.surgeon.p_visual, p_false_positive=cfg.surgeon.p_false_positive,
-            confirm_after_s=cfg.surgeon.confirm_after_s,
-        )  # fmt: skip
-        self.surgeon = SimulatedSurgeon(env, self.procedure, cfg.seed, surgeon_cfg)
+        self.surgeon = SimulatedSurgeon(env, self.procedure, cfg.seed, cfg.surgeon.episode_config())
         self.perception = make_perception(cfg.perception, env, self._standby())
         ctx = SkillContext(env, cfg.skills.source, row_positions(self.objects), self._standby(), cfg.seed,
                            cfg.skills.limits, on_handover=self.surgeon.on_handover)  # fmt: skip

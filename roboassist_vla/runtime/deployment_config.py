@@ -9,6 +9,7 @@ from roboassist_vla.envs.workflow import WorkflowBase
 from roboassist_vla.paths import outputs_root
 from roboassist_vla.planner.agent_state import AgentConfig
 from roboassist_vla.planner.backends.config import BackendConfig
+from roboassist_vla.planner.symbolic_episode import SymbolicEpisodeConfig
 from roboassist_vla.runtime.skills.context import SkillLimits
 from roboassist_vla.safety.config import SafetyConfig
 from roboassist_vla.sim.exceptions import ConfigError
@@ -43,6 +44,14 @@ class SurgeonConfig:
     p_visual: float = 0.7
     p_false_positive: float = 0.12
     confirm_after_s: float = 8.0
+
+    def episode_config(self) -> SymbolicEpisodeConfig:
+        """The symbolic simulator's surgeon settings these stand for (its seeded draws drive the run)."""
+        return SymbolicEpisodeConfig(
+            order_update=self.order_update, update_target=self.update_target,
+            update_window=self.update_window, p_voice=self.p_voice, p_visual=self.p_visual,
+            p_false_positive=self.p_false_positive, confirm_after_s=self.confirm_after_s,
+        )  # fmt: skip
 
 
 @dataclass
