@@ -4,6 +4,7 @@ roboassist eval --suite=all --quick                 # every paper suite, small n
 roboassist eval --suite=all --workers=2             # the full run: leave it overnight
 roboassist eval --suite=request_order --request_order.episodes=2000
 roboassist eval --suite=safety --safety.vlm_delays_s='[0.1,0.25]'
+roboassist eval --suite=calibration --calibration.rows=outputs/bench/deploy.jsonl   # calibrated from physics
 roboassist eval --suite=experts                     # every shipped expert, 50 held-out seeds
 roboassist eval --suite=experts --experts='[grasp_bottle]' --episodes=10 --scripted=false
 roboassist eval --suite=experts --baselines='{act: outputs/train/act}'   # stock ACT beside ours
@@ -25,7 +26,7 @@ from typing import Any
 
 from roboassist_vla.eval.errors import EvalConfigError
 from roboassist_vla.eval.expert_suite import ExpertSuiteConfig, run_suite, write_report
-from roboassist_vla.eval.suites import multi_object, request_order, safety, single_object
+from roboassist_vla.eval.suites import calibration, multi_object, request_order, safety, single_object
 from roboassist_vla.eval.suites.base import SuiteReport, SuiteRun
 from roboassist_vla.eval.suites.combined import write_combined
 from roboassist_vla.paths import outputs_root
@@ -37,6 +38,7 @@ PAPER_SUITES: dict[str, Callable[[Any, SuiteRun], SuiteReport]] = {
     multi_object.NAME: multi_object.run,
     request_order.NAME: request_order.run,
     safety.NAME: safety.run,
+    calibration.NAME: calibration.run,
 }
 SUITES = ("experts", *PAPER_SUITES, "all")
 #: Switches that may be given bare (``--quick``), as the README writes them; draccus wants a value.
@@ -59,6 +61,9 @@ class EvalConfig(ExpertSuiteConfig):
     multi_object: multi_object.MultiObjectConfig = field(default_factory=multi_object.MultiObjectConfig)
     request_order: request_order.RequestOrderConfig = field(default_factory=request_order.RequestOrderConfig)
     safety: safety.SafetySuiteConfig = field(default_factory=safety.SafetySuiteConfig)
+    calibration: calibration.CalibrationSuiteConfig = field(
+        default_factory=calibration.CalibrationSuiteConfig
+    )
     # Last on purpose: draccus 0.11 fails reading the docstring of a nested config that ends a class.
     with_experts: bool = False
 
