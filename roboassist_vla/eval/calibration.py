@@ -130,7 +130,7 @@ def counted(t: SkillTry) -> bool:
 
 def reason(detail: str) -> str:
     """A failure detail's words before its first number or colon-separated particulars."""
-    head = detail.split(":")[0] if detail.startswith(("safety", "start failed")) else detail
+    head = detail.split(":")[0] if detail.startswith(("safety", "start failed", *SELF_CHECKED)) else detail
     words = []
     for w in head.split():
         if any(c.isdigit() for c in w):

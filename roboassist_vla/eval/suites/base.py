@@ -23,9 +23,10 @@ SYMBOLIC = (
 PHYSICAL_NOT_RUN = (
     "**not yet run: physical** — the physical runs (the deployment runtime on the walking G1, "
     "n ≥ 20 per method and cell) need the deployment to complete deliveries, which it does not yet "
-    "([H]); the calibration of the symbolic simulator from them (per-skill success and duration "
-    "distributions measured in physics, then n ≥ 1000 calibrated runs checked cell by cell against the "
-    "physical intervals) depends on them and is not built."
+    "([H]). The calibration of the symbolic simulator from physical runs (per-skill success and duration "
+    "distributions measured in physics, n ≥ 1000 calibrated runs checked cell by cell against the "
+    "physical intervals) exists for the deployment procedure only (`--suite=calibration`); the cells "
+    "below are not calibrated."
 )
 
 
