@@ -172,14 +172,15 @@ def skill_section(tries: Sequence[SkillTry]) -> dict[str, dict[str, Any]]:
 
 
 def run_section(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
-    """The physical runs' own outcomes: full-procedure success and, per object, the runs that
-    delivered it (the cells the calibrated simulator is checked against; an object no run
-    delivered is absent: 0)."""
+    """The physical runs' own outcomes: full-procedure success, runs that latched L3 (held from then
+    on) and, per object, the runs that delivered it (the cells the calibrated simulator is checked
+    against; an object no run delivered is absent: 0)."""
     objects = sorted({d[0] for r in rows for d in r["deliveries"]})
     return {
         "runs": len(rows),
         "success": sum(bool(r["success"]) for r in rows),
         "any_delivery": sum(bool(r["deliveries"]) for r in rows),
+        "latched": sum(bool(r.get("latches")) for r in rows),
         "delivered": {o: sum(any(d[0] == o for d in r["deliveries"]) for r in rows) for o in objects},
         "sources": sorted({str(r.get("source", "")) for r in rows}),
     }

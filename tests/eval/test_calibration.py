@@ -38,6 +38,7 @@ def test_counts_durations_and_provenance_from_the_rows():
         "runs": 3,
         "success": 0,
         "any_delivery": 1,
+        "latched": 1,
         "delivered": {"gauze": 1},
         "sources": ["scripted"],
     }
@@ -100,7 +101,13 @@ def test_suite_rebuilds_the_calibration_runs_and_reports_cell_by_cell(tmp_path):
     assert load_skill_calibration(folder / "calibration.json").skills["handover"].halted == 1
     report = (folder / "report.md").read_text()
     assert "symbolic (calibrated from physics)" in report
-    for name in ("full procedure success", "surgical_instrument delivered", "gauze delivered"):
+    cells = (
+        "full procedure success",
+        "surgical_instrument delivered",
+        "gauze delivered",
+        "robot held by an L3 latch",
+    )
+    for name in cells:
         line = next(x for x in report.splitlines() if x.startswith(f"| {name} |"))
         assert "/3 = " in line and ("inside" in line or "outside" in line)
     assert (folder / "calibration.png").stat().st_size > 5000

@@ -41,7 +41,7 @@ from roboassist_vla.eval.figures import rate_bars, save_figure
 from roboassist_vla.eval.planner_benchmark import FSM, FULL, REACTIVE, RESIDUAL
 from roboassist_vla.eval.statistics import Proportion, wilson_interval
 from roboassist_vla.eval.suites.base import SuiteConfig, SuiteReport, SuiteRun, header, write_report
-from roboassist_vla.eval.suites.tables import cell, failure_lines
+from roboassist_vla.eval.suites.tables import cell
 from roboassist_vla.planner.latency_model import LLMLatencyModel
 from roboassist_vla.planner.skill_calibration import load_skill_calibration
 from roboassist_vla.planner.symbolic_episode import SymbolicEpisodeConfig, run_episode
@@ -160,7 +160,8 @@ class Cell:
 def cells(
     physical: Mapping[str, Any], rows: Sequence[Mapping[str, Any]], objects: Sequence[str]
 ) -> list[Cell]:
-    """Full-procedure success, each required object delivered, any delivery: physical vs calibrated."""
+    """Full-procedure success, each required object delivered, any delivery, runs held by an L3
+    latch: physical vs calibrated."""
     n_phys, n = int(physical["runs"]), len(rows)
     delivered = physical.get("delivered", {})
     out = [
@@ -185,6 +186,14 @@ def cells(
             wilson_interval(sum(bool(r["delivered_objects"]) for r in rows), n),
         )
     )
+    if "latched" in physical:
+        out.append(
+            Cell(
+                "robot held by an L3 latch",
+                wilson_interval(physical["latched"], n_phys),
+                wilson_interval(sum(r["held_since_s"] is not None for r in rows), n),
+            )
+        )
     return out
 
 
@@ -281,9 +290,19 @@ def cell_lines(table: Sequence[Cell]) -> list[str]:
     ]
 
 
+def how_it_ended(row: Row) -> str:
+    """A calibrated run's end in a few words (the failure line's details dropped)."""
+    if row["success"]:
+        return "success"
+    if row["held_since_s"] is not None:
+        return "held by an L3 latch until the budget ran out (as the deployment, no operator reset)"
+    if "agent aborted" in row["failure"]:
+        return "the agent gave up (a requirement's retries spent)"
+    return row["failure"].split("(")[0].split(":")[0].strip()
+
+
 def note_lines(label: str, rows: Sequence[Row]) -> list[str]:
     """Latched runs, skills drawn from built-in values, failures, and what the replica leaves out."""
-    held = sum(r["held_since_s"] is not None for r in rows)
     uncal = Counter(s for r in rows for s in r["uncalibrated_skills"])
     drawn = (
         "Skills drawn from the built-in values (not in the file): "
@@ -291,14 +310,14 @@ def note_lines(label: str, rows: Sequence[Row]) -> list[str]:
         if uncal
         else "Every skill tried was drawn from the calibration file."
     )
+    ends = Counter(how_it_ended(r) for r in rows)
     return [
         "",
-        f"Calibrated runs held by an L3 latch (no operator reset, as in the deployment): {held}/{len(rows)}. "
-        + drawn,
+        drawn,
         "",
-        "## Failures of the calibrated runs (most common reasons)",
+        f"## How the calibrated runs ended ({label})",
         "",
-        *failure_lines([label], {label: {r["seed"]: r for r in rows}}),
+        *(f"- {k}: {v}/{len(rows)}" for k, v in ends.most_common()),
         "",
         "## What the symbolic replica does not model",
         "",
