@@ -202,8 +202,9 @@ def git_revision() -> str:
     return rev + ("+dirty" if dirty else "")
 
 
-def build_calibration(rows_path: Path, command: str) -> dict[str, Any]:
-    """The calibration document of the runs in ``rows_path`` (see the module docstring)."""
+def build_calibration(rows_path: Path, command: str, method: str = "roboassist") -> dict[str, Any]:
+    """The calibration document of the runs in ``rows_path`` (see the module docstring); ``method``:
+    the planner method they ran (the rows do not say; ``bench/deploy.py``'s default is roboassist)."""
     rows = read_deploy_rows(rows_path)
     doc = {
         "format": FORMAT,
@@ -218,7 +219,7 @@ def build_calibration(rows_path: Path, command: str) -> dict[str, Any]:
             "command": command,
             "created_utc": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         },
-        "physical_runs": run_section(rows),
+        "physical_runs": {"method": method, **run_section(rows)},
         "skills": skill_section(skill_tries(rows)),
     }
     parse_skill_calibration(doc, str(rows_path))  # what the simulator will read must parse
@@ -234,10 +235,12 @@ def write_calibration(doc: Mapping[str, Any], path: Path) -> Path:
 
 @dataclass
 class CalibrateConfig:
-    """``rows``: a ``bench/deploy.py`` rows file; ``output``: the calibration file to write."""
+    """``rows``: a ``bench/deploy.py`` rows file; ``output``: the calibration file to write;
+    ``method``: the planner method the rows ran (``bench/deploy.py --deploy.method``)."""
 
     rows: Path = Path("outputs/bench/deploy.jsonl")
     output: Path = field(default_factory=lambda: DEFAULT_CALIBRATION)
+    method: str = "roboassist"
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -245,7 +248,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     cfg = draccus.parse(CalibrateConfig, args=args)
     command = " ".join(["python -m roboassist_vla.eval.calibration", *args])
     try:
-        doc = build_calibration(cfg.rows, command)
+        doc = build_calibration(cfg.rows, command, cfg.method)
     except EvalError as err:
         print(f"calibration: error: {err}", file=sys.stderr)
         return 1

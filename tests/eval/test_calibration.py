@@ -35,6 +35,7 @@ def test_counts_durations_and_provenance_from_the_rows():
     assert skills["place"]["failure_s"] == [0.0] and skills["place"]["failure_reasons"] == {"start failed": 1}
     assert skills["navigate"]["wilson95"][0] < 2 / 3 < skills["navigate"]["wilson95"][1]
     assert doc["physical_runs"] == {
+        "method": "roboassist",
         "runs": 3,
         "success": 0,
         "any_delivery": 1,
@@ -111,6 +112,13 @@ def test_suite_rebuilds_the_calibration_runs_and_reports_cell_by_cell(tmp_path):
         line = next(x for x in report.splitlines() if x.startswith(f"| {name} |"))
         assert "/3 = " in line and ("inside" in line or "outside" in line)
     assert (folder / "calibration.png").stat().st_size > 5000
+
+
+def test_another_method_than_the_physical_runs_is_refused(tmp_path, capsys):
+    argv = ["eval", "--suite=calibration", "--calibration.deploy.method=fsm", f"--output_dir={tmp_path}"]
+    assert cli_main(argv) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "calibration.deploy.method='fsm'" in err[0] and "'roboassist'" in err[0]
 
 
 def test_a_bad_calibration_file_is_one_line_naming_the_field(tmp_path, capsys):

@@ -239,7 +239,9 @@ def _calibration_file(cfg: CalibrationSuiteConfig, ctx: SuiteRun) -> Path:
     ``cfg.calibration_path`` (checked now, so a bad file is one line before any episode)."""
     ctx.folder.mkdir(parents=True, exist_ok=True)
     if cfg.rows is not None:
-        return write_calibration(build_calibration(cfg.rows, ctx.command), ctx.folder / "calibration.json")
+        return write_calibration(
+            build_calibration(cfg.rows, ctx.command, cfg.deploy.method), ctx.folder / "calibration.json"
+        )
     load_skill_calibration(cfg.calibration_path)
     return cfg.calibration_path
 
@@ -352,6 +354,13 @@ def run(cfg: CalibrationSuiteConfig, ctx: SuiteRun) -> SuiteReport:
     if not isinstance(physical, dict) or not isinstance(physical.get("runs"), int) or physical["runs"] < 1:
         raise EvalConfigError(
             "calibration.calibration_path", str(path), "a file with a 'physical_runs' section"
+        )
+    if physical.get("method", cfg.deploy.method) != cfg.deploy.method:
+        raise EvalConfigError(
+            "calibration.deploy.method",
+            cfg.deploy.method,
+            f"{physical['method']!r}, the method of the physical runs in {path} (compare a method with "
+            "its own runs: --calibration.rows=<its bench/deploy.py rows>)",
         )
     label = LABELS[cfg.deploy.method]
     seeds = cfg.seeds(ctx.quick)
