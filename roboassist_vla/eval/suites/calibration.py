@@ -340,8 +340,9 @@ def figure(table: Sequence[Cell], title: str, folder: Path) -> list[str]:
         f"calibrated symbolic (n={table[0].calibrated.trials})": [c.calibrated for c in table],
     }
     ax = fig.subplots()
-    rate_bars(ax, [c.name for c in table], series)
+    rate_bars(ax, [c.name.replace("_", " ") for c in table], series)
     ax.set_ylabel("rate, % (95% Wilson)")
+    ax.legend(fontsize=7, loc="upper left")  # below the axes it would cover the rotated cell names
     fig.suptitle(title, fontsize=9)
     return save_figure(fig, folder, NAME)
 
