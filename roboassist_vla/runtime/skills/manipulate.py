@@ -68,6 +68,11 @@ from roboassist_vla.sim.scene.tables import HANDOVER_TABLE, STERILE_TABLE
 # slowed by L1 near the surgeon, and 7 of 7 failed handover stations stood 6-12 cm short.
 STATION_ACCEPT_M = {"grasp": 0.05, "place": 0.05, "handover": 0.13}
 RESTATIONS = 2  # steps back to the station after settling out of it, per skill
+# After the station's time limit the base keeps stepping for up to this long (s) and the arm skill
+# starts the first moment it is within the accepted distance: the walking base hunts about its
+# station, passing through that distance every few seconds, and 10 of 28 skills had failed because
+# it was 6-17 cm off at the one instant of the limit (bench/deploy.py --n=10).
+STATION_GRACE_S = 6.0
 
 
 class ManipulationSkill(Skill):
@@ -171,7 +176,7 @@ class ManipulationSkill(Skill):
         if drive.arrived or (drive.timed_out(env.time) and drive.within_tolerance(env, accept)):
             self._enter("settle")
             return SkillTick.running(self._still(self._hold()))
-        if drive.timed_out(env.time):
+        if drive.timed_out(env.time - STATION_GRACE_S):
             distance, heading = drive.errors(env)
             return SkillTick.failed(f"work station not reached: {distance:.3f} m, {heading:.3f} rad off")
         return SkillTick.running(with_base(self._hold(), drive.command(env)))
