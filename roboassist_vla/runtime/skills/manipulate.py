@@ -6,8 +6,9 @@ Phases, each a few control periods:
    (:mod:`roboassist_vla.runtime.work_stations`: for a grasp, the station in front of the object's
    place in the instrument row, as the per-skill grasp task's station is in front of its spawn
    region, slid along the table edge to the object as it lies), arms at the hold targets;
-2. ``settle``: base velocity zero until the gait has come to rest; the base steps back to the station (at most :data:`RESTATIONS` times) if the gait's coming to
-   rest carried it out of the accepted distance;
+2. ``settle``: base velocity zero until the gait has come to rest; the base steps back to the
+   station (at most :data:`RESTATIONS` times) if the gait's coming to rest carried it out of the
+   accepted distance;
 3. ``act``: the policy of the configured source (:mod:`roboassist_vla.runtime.skill_sources`) runs
    on an :class:`~roboassist_vla.runtime.expert_view.ExpertView`, base velocity zero, until it is
    ``done`` or its time limit passes. A policy that raises, returns a non-finite or mis-shaped action,
