@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 
+import mink
 import numpy as np
 
 from roboassist_vla.envs.tasks import (
@@ -27,6 +28,7 @@ from roboassist_vla.envs.tasks import (
     PLACE_TARGET_HALF,
     HandoverEnv,
 )
+from roboassist_vla.grasping.styles import GRASP_STYLES, GraspStyle, style_for
 from roboassist_vla.safety.clearance import OrientedBox
 from roboassist_vla.sim.scene.objects import object_class
 from roboassist_vla.sim.scene.operating_room import Station, station_reaching, table_station
@@ -54,7 +56,55 @@ def row_positions(objects: tuple[str, ...]) -> dict[str, float]:
     return along
 
 
-def grasp_station(table: TableConfig, obj: str, along: float, lies_at: np.ndarray | None = None) -> Station:
+# Object classes whose first grasp lifts the object but does not hold it through a carry, and the grasp
+# that does: the instrument's flat claw (the object's turns across the robot) loses it within ~0.5 s of
+# the lift (0/6 still held 1.5 s later; easing, tilting and slower lifts tried: README), its lateral
+# pinch holds. The lateral pinch needs the fingers along the object, which the right arm reaches only
+# for turns within about -38..+51 deg of straight ahead; the station turns the base so that the object
+# lies at such a turn. Turning right brings the body toward the table edge (the pelvis 0.13 m from it
+# at -45 deg), hence the uneven range; 8 deg of margin for the station's heading tolerance and sway.
+GRASP_TURN_RANGE = (math.radians(-30.0), math.radians(60.0))
+GRASP_TURN_MARGIN = math.radians(8.0)
+
+
+def _carrying_alternate(obj: str) -> GraspStyle:
+    alternate = GRASP_STYLES[obj].alternate
+    assert alternate is not None, f"{obj}'s grasp style names no alternate"
+    return alternate
+
+
+CARRY_GRASP: dict[str, GraspStyle] = {"surgical_instrument": _carrying_alternate("surgical_instrument")}
+
+
+def grasp_heading(obj: str, object_yaw: float, facing: float) -> float:
+    """The station heading (rad, world) for grasping ``obj`` lying at world yaw ``object_yaw`` from a
+    station that faces the table at ``facing``: ``facing`` itself, or for a class of
+    :data:`CARRY_GRASP` the smallest turn within :data:`GRASP_TURN_RANGE` (5 deg steps) at which the
+    grasp expert chooses the carrying grasp (:func:`~roboassist_vla.grasping.styles.style_for`), also
+    :data:`GRASP_TURN_MARGIN` either side; ``facing`` when no turn does."""
+    want = CARRY_GRASP.get(obj)
+    if want is None:
+        return facing
+    style = GRASP_STYLES[obj]
+
+    def chosen(heading: float) -> GraspStyle:
+        return style_for(style, mink.SE3.from_rotation(mink.SO3.from_z_radians(object_yaw - heading)))
+
+    low, high = GRASP_TURN_RANGE
+    for turn in sorted(np.arange(low, high + 1e-9, math.radians(5.0)), key=abs):
+        heading = facing + float(turn)
+        if all(chosen(heading + m) is want for m in (-GRASP_TURN_MARGIN, 0.0, GRASP_TURN_MARGIN)):
+            return heading
+    return facing
+
+
+def grasp_station(
+    table: TableConfig,
+    obj: str,
+    along: float,
+    lies_at: np.ndarray | None = None,
+    object_yaw: float | None = None,
+) -> Station:
     """The station from which the robot grasps ``obj`` of the row position ``along`` on ``table`` (this
     episode's pose): where the per-skill grasp task's station stands relative to its spawn region.
 
@@ -63,7 +113,8 @@ def grasp_station(table: TableConfig, obj: str, along: float, lies_at: np.ndarra
     off, and added to the object's own ±4 cm spawn offset that put the object 5-10 cm aside of where
     the expert's grasp task ever had it (6 of 10 traced instrument grasps that missed, bench/deploy.py
     seeds 0-14); its depth offset stays, as in the grasp task. (Centring the station on the object
-    instead, measured early on: the bottle knocked over, the instrument never lifted.)"""
+    instead, measured early on: the bottle knocked over, the instrument never lifted.) ``object_yaw``
+    (world, rad): the station takes the heading of :func:`grasp_heading`, which may turn the base."""
     if object_class(obj).hands == 2:
         # Docked centred in front of it: the two-hand grasp has no reach to spare.
         nominal = table_station(table, GRASP_GAP_M, along)
@@ -72,7 +123,9 @@ def grasp_station(table: TableConfig, obj: str, along: float, lies_at: np.ndarra
     if lies_at is not None:
         edge = np.array([math.cos(table.yaw), math.sin(table.yaw)])  # the row runs along table x
         point = point + edge * float(np.dot(np.asarray(lies_at, dtype=float)[:2] - point, edge))
-    return station_bringing(GRASP_SPAWN, point, table.yaw + math.pi / 2.0)
+    facing = table.yaw + math.pi / 2.0
+    heading = facing if object_yaw is None else grasp_heading(obj, object_yaw, facing)
+    return station_bringing(GRASP_SPAWN, point, heading)
 
 
 def station_bringing(local_xy: tuple[float, float], target_xy: np.ndarray, yaw: float) -> Station:
@@ -112,6 +165,17 @@ def slot_area(table: TableConfig, slot: int) -> OrientedBox:
     x, y = PLACE_TARGET_CENTER
     centre = table.to_world((x + (slot - 1) * SLOT_SPACING_M, y))
     return OrientedBox(centre, np.asarray(PLACE_TARGET_HALF), table.yaw)
+
+
+# Half extents (along the table, across it; m) of an object's spot in the instrument row as a place
+# target: inside half the row spacing, so that a returned object does not land on its neighbour's spot.
+RETURN_HALF_M = (0.08, 0.08)
+
+
+def return_area(table: TableConfig, obj: str, along: float) -> OrientedBox:
+    """``obj``'s own spot in the instrument row on the sterile ``table`` (row position ``along``) as a
+    place target area (world frame): where it is put back."""
+    return OrientedBox(row_point(table, obj, along), np.asarray(RETURN_HALF_M), table.yaw)
 
 
 def place_station(area: OrientedBox, table: TableConfig) -> Station:

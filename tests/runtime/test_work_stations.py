@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from roboassist_vla.envs.tasks import GRASP_SPAWN
-from roboassist_vla.runtime.work_stations import grasp_station, row_point
+from roboassist_vla.runtime.work_stations import ROW_SPACING_M, grasp_station, return_area, row_point
 from roboassist_vla.sim.scene.tables import TableConfig
 
 
@@ -48,3 +48,12 @@ def test_two_hand_station_is_docked_as_before():
     assert grasp_station(table, "aluminum_box", 0.5, np.array([-2.0, 0.2])) == grasp_station(
         table, "aluminum_box", 0.5
     )
+
+
+def test_return_area_is_the_objects_own_row_spot_inside_half_the_spacing():
+    table = TableConfig(1.2, 0.6, 0.8, (-2.6, 0.0))
+    area = return_area(table, "gauze", 0.24)
+    assert np.allclose(area.center, row_point(table, "gauze", 0.24))
+    assert area.yaw == table.yaw
+    # Neighbouring spots (ROW_SPACING_M apart along the edge) do not overlap.
+    assert 2.0 * area.half_extents[0] <= ROW_SPACING_M

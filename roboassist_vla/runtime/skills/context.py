@@ -11,10 +11,10 @@ from roboassist_vla.control import Pose2D
 from roboassist_vla.envs.base import READY_POSE
 from roboassist_vla.envs.workflow import WorkflowEnv
 from roboassist_vla.planner.vocabulary import HANDOVER_SLOTS
-from roboassist_vla.runtime.work_stations import slot_area
+from roboassist_vla.runtime.work_stations import return_area, slot_area
 from roboassist_vla.safety.clearance import OrientedBox
 from roboassist_vla.sim.exceptions import ConfigError
-from roboassist_vla.sim.scene.tables import HANDOVER_TABLE, TableConfig
+from roboassist_vla.sim.scene.tables import HANDOVER_TABLE, STERILE_TABLE, TableConfig
 
 
 @dataclass
@@ -67,12 +67,16 @@ class SkillContext:
         assert self.env.sample is not None, "reset the env first"
         return dict(self.env.sample.tables)
 
-    def slot(self, site: str) -> OrientedBox:
-        """The target area of a handover-table slot site (``handover_table/slot_k``)."""
+    def place_target(self, site: str, obj: str) -> tuple[str, OrientedBox]:
+        """(table, target area) of a place of ``obj`` on ``site``: a handover-table slot
+        (``handover_table/slot_k``), or the sterile table, where it goes back to its own spot in the
+        instrument row (the planner's one-hand stow: a held object put back to free the hand)."""
+        if site == STERILE_TABLE:
+            return STERILE_TABLE, return_area(self.tables()[STERILE_TABLE], obj, self.row[obj])
         if site not in HANDOVER_SLOTS:
-            # The planner's one-hand stow (put a held object back on the sterile table) reaches this.
-            raise ValueError(f"place on {site!r}: the place skill puts objects on {list(HANDOVER_SLOTS)}")
-        return slot_area(self.tables()[HANDOVER_TABLE], HANDOVER_SLOTS.index(site))
+            sites = [*HANDOVER_SLOTS, STERILE_TABLE]
+            raise ValueError(f"place on {site!r}: the place skill puts objects on {sites}")
+        return HANDOVER_TABLE, slot_area(self.tables()[HANDOVER_TABLE], HANDOVER_SLOTS.index(site))
 
     def steps(self, seconds: float) -> int:
         return max(1, round(seconds / self.env.control_dt))

@@ -33,10 +33,11 @@ import time
 from collections.abc import Callable, Mapping
 from typing import Any
 
+import mink
 import numpy as np
 
 from roboassist_vla.control import Pose2D
-from roboassist_vla.envs.predicates import LIFT_HEIGHT, GraspCheck, grasp_check
+from roboassist_vla.envs.predicates import LIFT_HEIGHT, GraspCheck, grasp_check, place_check
 from roboassist_vla.planner.robot_task import ParamValue
 from roboassist_vla.runtime.base_motion import (
     HANDOVER_STATION,
@@ -68,6 +69,9 @@ from roboassist_vla.sim.scene.tables import HANDOVER_TABLE, STERILE_TABLE
 # handover's expert aims at the surgeon's live palm from wherever the base stands; its step in is
 # slowed by L1 near the surgeon, and 7 of 7 failed handover stations stood 6-12 cm short.
 STATION_ACCEPT_M = {"grasp": 0.05, "place": 0.05, "handover": 0.13}
+# The gauze's edge rake slides the gauze over the table edge and needs its 2 cm station: accepted
+# within 5 cm, its grasps failed 7 of 7 times with the base 2-5 cm off (bench/deploy.py --n=10).
+GRASP_ACCEPT_M = {"gauze": 0.025}
 RESTATIONS = 2  # steps back to the station after settling out of it, per skill
 # After the station's time limit the base keeps stepping for up to this long (s) and the arm skill
 # starts the first moment it is within the accepted distance: the walking base hunts about its
@@ -92,6 +96,7 @@ class ManipulationSkill(Skill):
         self.policy: ExpertPolicy | None = None
         self.view: ExpertView | None = None
         self.area: OrientedBox | None = None
+        self.place_table = HANDOVER_TABLE
         self.drive: BaseDrive | None = None
         self._rest_z = 0.0
         self._last = np.zeros(0)
@@ -111,10 +116,11 @@ class ManipulationSkill(Skill):
         if self.kind == "grasp":
             pose = info["object_poses"][self.obj]
             self._rest_z = float(pose[2]) - 0.001
-            station = grasp_station(tables[STERILE_TABLE], self.obj, self.ctx.row[self.obj], pose[:2])
+            yaw = mink.SO3(np.asarray(pose[3:7], dtype=float)).compute_yaw_radians()
+            station = grasp_station(tables[STERILE_TABLE], self.obj, self.ctx.row[self.obj], pose[:2], yaw)
         elif self.kind == "place":
-            self.area = self.ctx.slot(str(params["site"]))
-            station = place_station(self.area, tables[HANDOVER_TABLE])
+            self.place_table, self.area = self.ctx.place_target(str(params["site"]), self.obj)
+            station = place_station(self.area, tables[self.place_table])
         else:
             station = handover_station(env.surgeon)
         self.station = station
@@ -173,7 +179,7 @@ class ManipulationSkill(Skill):
     def _station(self) -> SkillTick:
         env, drive = self.ctx.env, self.drive
         assert drive is not None
-        accept = STATION_ACCEPT_M[self.kind]
+        accept = self._accept_m()
         if drive.arrived or (drive.timed_out(env.time) and drive.within_tolerance(env, accept)):
             self._enter("settle")
             return SkillTick.running(self._still(self._hold()))
@@ -182,6 +188,11 @@ class ManipulationSkill(Skill):
             return SkillTick.failed(f"work station not reached: {distance:.3f} m, {heading:.3f} rad off")
         return SkillTick.running(with_base(self._hold(), drive.command(env)))
 
+    def _accept_m(self) -> float:
+        """How far (m) from its station the base may stand for the arm skill to start."""
+        accept = STATION_ACCEPT_M[self.kind]
+        return GRASP_ACCEPT_M.get(self.obj, accept) if self.kind == "grasp" else accept
+
     def _after_settle(self) -> None:
         """Start the arm skill, or step back to the station if the gait's last steps as it came to
         rest carried the base out of the accepted distance (traced: 6 cm sideways within the 0.5 s of
@@ -189,7 +200,7 @@ class ManipulationSkill(Skill):
         task had put it)."""
         drive = self.drive
         assert drive is not None
-        settled = drive.within_tolerance(self.ctx.env, STATION_ACCEPT_M[self.kind])
+        settled = drive.within_tolerance(self.ctx.env, self._accept_m())
         if settled or self._restations >= RESTATIONS:
             self._enter("act")
             return
@@ -247,6 +258,22 @@ class ManipulationSkill(Skill):
             return SkillTick.failed(detail + ")")
         return SkillTick.running(self._last)
 
+    def _verify_returned(self) -> SkillTick:
+        """A place back on the sterile table: no delivery to count, so the effect is the per-skill
+        place task's predicate on that table and the object's own spot."""
+        env = self.ctx.env
+        assert self.area is not None
+        body, geoms = env.object_ids(self.obj)
+        top = env.model.geom(env.scene.tables[STERILE_TABLE].top_geom).id
+        hands = np.concatenate([env.hand_geoms(s) for s in ("left", "right")])
+        check = place_check(env.model, env.data, body, geoms, hands, top, self.area)
+        if check.success:
+            return SkillTick.succeeded(f"{self.obj} back on the sterile table")
+        return SkillTick.failed(
+            f"{self.obj} not back on the sterile table: in its spot {check.in_area}, on the table "
+            f"{check.on_table}, at rest {check.at_rest}, released {check.released}"
+        )
+
     def _leave(self) -> SkillTick:
         """Back to the staging pose after a handover; a base that cannot get there within the limit
         leaves the delivery made (the effect holds) and navigation plans from where it stands."""
@@ -296,6 +323,8 @@ class ManipulationSkill(Skill):
                 f"not held: lift {check.lift:.3f} m (needs {LIFT_HEIGHT}), hand contact "
                 f"{check.touches_hand}, other contacts {check.other_contacts}"
             )
+        if self.kind == "place" and self.place_table == STERILE_TABLE:
+            return self._verify_returned()
         mode = next((d.mode for d in env.deliveries if d.object == self.obj), None)
         if mode == self.kind == "handover" and self.phase != "leave":
             staging = handover_staging(env.surgeon)
