@@ -183,13 +183,13 @@ def place_station(area: OrientedBox, table: TableConfig) -> Station:
     return station_reaching(np.asarray(area.center), table.yaw + math.pi / 2.0)
 
 
-def handover_station(surgeon: Surgeon) -> Station:
+def handover_station(surgeon: Surgeon, back_m: float = 0.0) -> Station:
     """The station from which the right hand hands over into the surgeon's handover zone (the
     per-skill handover task's: facing the surgeon, the hand's reach point ``STANDOFF`` short of the
-    zone centre)."""
+    zone centre), ``back_m`` (m) farther from the zone."""
     zone = surgeon.handover_zone()
     heading = np.array([math.cos(zone.yaw), math.sin(zone.yaw)])
-    target = np.asarray(zone.center[:2]) + heading * HandoverEnv.STANDOFF
+    target = np.asarray(zone.center[:2]) + heading * (HandoverEnv.STANDOFF + back_m)
     return station_reaching(target, zone.yaw + math.pi)
 
 

@@ -72,6 +72,13 @@ STATION_ACCEPT_M = {"grasp": 0.05, "place": 0.05, "handover": 0.13}
 # The gauze's edge rake slides the gauze over the table edge and needs its 2 cm station: accepted
 # within 5 cm, its grasps failed 7 of 7 times with the base 2-5 cm off (bench/deploy.py --n=10).
 GRASP_ACCEPT_M = {"gauze": 0.025}
+# The walking base's handover station stands this much (m) farther from the zone than the per-skill
+# task's: there, at the start of ``over``, the surgeon's offered palm is 0.44 m ahead of the pelvis; from
+# the walking base's station it was 0.40-0.41 m ahead and ~4 cm higher (the balancing pelvis stands
+# 2.3 cm lower), and the robot's palm, moving in over it, struck the surgeon's curled fingers (30 N),
+# which shoved the base 10-15 cm back and left the palm out of reach: 4 of 8 handovers stalled in
+# ``over`` (bench/deploy.py --n=10; traced on seed 0, where 4 cm farther delivers).
+WALKING_HANDOVER_BACK_M = 0.04
 RESTATIONS = 2  # steps back to the station after settling out of it, per skill
 # After the station's time limit the base keeps stepping for up to this long (s) and the arm skill
 # starts the first moment it is within the accepted distance: the walking base hunts about its
@@ -122,7 +129,8 @@ class ManipulationSkill(Skill):
             self.place_table, self.area = self.ctx.place_target(str(params["site"]), self.obj)
             station = place_station(self.area, tables[self.place_table])
         else:
-            station = handover_station(env.surgeon)
+            back = WALKING_HANDOVER_BACK_M if env.base == "walking" else 0.0
+            station = handover_station(env.surgeon, back)
         self.station = station
         # Whatever the hand held is let go of (place, handover) or not yet held (a new grasp) from here.
         self.ctx.carrying = None
