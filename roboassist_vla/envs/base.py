@@ -39,6 +39,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 from gymnasium import spaces
+from gymnasium.utils import seeding
 
 from roboassist_vla.control import FixedBaseController, JointPD, WholeBodyCommand, WholeBodyController
 from roboassist_vla.envs.layout import (
@@ -57,8 +58,9 @@ from roboassist_vla.sim.scene.operating_room import (
     build_operating_room,
     set_base_pose,
 )
-from roboassist_vla.sim.scene.randomization import EpisodeSample
+from roboassist_vla.sim.scene.randomization import EpisodeSample, SpawnRegion
 from roboassist_vla.sim.scene.regions import signed_distances
+from roboassist_vla.sim.scene.scene_validity import SceneCheck
 from roboassist_vla.sim.scene.surgeon import Surgeon, SurgeonScript, working_script
 from roboassist_vla.sim.scene.tables import OPERATING_TABLE
 
@@ -199,8 +201,12 @@ class RoboAssistEnv(gym.Env):
         return spaces.Box(bounds[:, 0], bounds[:, 1], dtype=np.float32)
 
     # ------------------------------------------------------------------------------- task interface
+    def _spawn_regions(self) -> dict[str, SpawnRegion]:
+        """The objects pinned to a spawn region (the grasp targets), on the nominal tables."""
+        return {}
+
     def _sample(self, rng: np.random.Generator) -> EpisodeSample:
-        return self.scene.sample(rng)
+        return self.scene.sample(rng, regions=self._spawn_regions() or None)
 
     def _station(self, sample: EpisodeSample) -> Station:
         raise NotImplementedError
@@ -228,6 +234,17 @@ class RoboAssistEnv(gym.Env):
 
     def _after_step(self) -> None:
         """Per-control-step bookkeeping (e.g. Ω_op history)."""
+
+    def sample_scene(self, seed: int) -> EpisodeSample:
+        """The episode ``reset(seed=seed)`` draws, without touching the simulation (for benchmarks of
+        the scene sampler: no model write, no physics)."""
+        rng, _ = seeding.np_random(seed)
+        return self._sample(rng)
+
+    def check_scene(self, sample: EpisodeSample, min_gap: float | None = None) -> SceneCheck:
+        """Whether ``sample`` (this env's draw) leaves its grasp targets graspable, and why not
+        (:meth:`~roboassist_vla.sim.scene.operating_room.SceneInfo.check`)."""
+        return self.scene.check(sample, self._spawn_regions(), min_gap)
 
     # ----------------------------------------------------------------------------------- gym API
     def reset(self, *, seed: int | None = None, options: dict | None = None):

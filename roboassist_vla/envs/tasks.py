@@ -153,7 +153,7 @@ class GraspEnv(RoboAssistEnv):
     def _nominal_station(self) -> Station:
         return table_station(self.scene.tables[STERILE_TABLE].config, self.scene.config.station_distance)
 
-    def _sample(self, rng: np.random.Generator) -> EpisodeSample:
+    def _spawn_regions(self) -> dict[str, SpawnRegion]:
         if self.two_hand:
             station = self._nominal_station()
             centre = station.to_world(BIMANUAL_GRASP_SPAWN)
@@ -169,9 +169,11 @@ class GraspEnv(RoboAssistEnv):
             side = self.layout.primary_side
             reach = self._nominal_station().to_world((x, y if side == "right" else -y))
             region = SpawnRegion(STERILE_TABLE, tuple(reach), _GRASP_JITTER)
-        regions = {self.target: region}
+        return {self.target: region}
+
+    def _sample(self, rng: np.random.Generator) -> EpisodeSample:
         on_table = self.scene.config.objects if self.distractors else (self.target,)
-        return self.scene.sample(rng, on_table=on_table, regions=regions)
+        return self.scene.sample(rng, on_table=on_table, regions=self._spawn_regions())
 
     def _station(self, sample: EpisodeSample) -> Station:
         if self.two_hand:  # docked at the table as it lies: the two-hand grasp has no reach to spare

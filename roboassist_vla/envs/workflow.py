@@ -176,6 +176,9 @@ class WorkflowEnv(RoboAssistEnv):
             gap = max(gap, WALKING_STATION_GAP_M)
         return table_station(self.scene.tables[STERILE_TABLE].config, gap)
 
+    def _spawn_regions(self) -> dict[str, SpawnRegion]:
+        return self.spawn
+
     def _sample(self, rng: np.random.Generator) -> EpisodeSample:
         return self.scene.sample(rng, on_table=self.on_table, regions=self.spawn or None)
 

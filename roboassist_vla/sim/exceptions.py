@@ -17,5 +17,23 @@ class ConfigError(SimError, FieldValueError):
     """A configuration field has a value the simulator cannot use (``field``, ``value``)."""
 
 
+class PlacementError(ConfigError):
+    """The scene sampler found no free spot for ``obj`` on its table within its tries."""
+
+    def __init__(self, objects: list[str], table: str, obj: str) -> None:
+        self.obj = obj
+        super().__init__("objects", objects, f"a set that fits on {table} (placing {obj})")
+
+
 class RenderBackendError(SimError):
     """No offscreen OpenGL backend (EGL, OSMesa) could create a context."""
+
+
+class InvalidSceneError(SimError):
+    """No valid scene (:mod:`roboassist_vla.sim.scene.scene_validity`) within the sampler's tries:
+    ``obj`` is the object of the most frequent problem, ``problem`` that problem's last instance."""
+
+    def __init__(self, obj: str, problem: str, count: int, tries: int) -> None:
+        self.obj = obj
+        self.problem = problem
+        super().__init__(f"no valid scene in {tries} tries: {problem} (in {count} of them)")

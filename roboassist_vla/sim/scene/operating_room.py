@@ -46,8 +46,10 @@ from roboassist_vla.sim.scene.randomization import (
     RandomizationConfig,
     SpawnRegion,
     apply_episode,
+    check_episode,
     sample_episode,
 )
+from roboassist_vla.sim.scene.scene_validity import SceneCheck
 from roboassist_vla.sim.scene.surgeon import (
     WORKING,
     SurgeonConfig,
@@ -190,6 +192,18 @@ class SceneInfo:
         return sample_episode(
             rng, self.config.randomization, self.table_configs(), classes, regions, len(FILL_LIGHTS), seed
         )
+
+    def check(
+        self,
+        sample: EpisodeSample,
+        regions: dict[str, SpawnRegion] | None = None,
+        min_gap: float | None = None,
+    ) -> SceneCheck:
+        """Whether ``sample`` (drawn by :meth:`sample` with ``regions``) is a valid scene, and why not
+        (:func:`check_episode`; ``min_gap``: the config's ``randomization.min_target_gap``)."""
+        gap = self.config.randomization.min_target_gap if min_gap is None else min_gap
+        classes = {n: o.cls for n, o in self.objects.items()}
+        return check_episode(sample, classes, self.table_configs(), regions, gap)
 
     def apply(self, model: mujoco.MjModel, sample: EpisodeSample) -> None:
         """Write ``sample`` into ``model`` (see :func:`apply_episode`); unused objects go to parking."""

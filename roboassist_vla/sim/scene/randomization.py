@@ -7,18 +7,33 @@ camera's pose. :func:`sample_episode` draws it from a ``numpy.random.Generator``
 the same seed gives the same episode, bit for bit); :func:`apply_episode` writes it into a compiled
 model without recompiling (static body poses, geom colours, lights, camera pose, ``qpos0``).
 Lengths in metres, angles in radians.
+
+Scenes that leave a grasp target ungraspable (:mod:`~roboassist_vla.sim.scene.scene_validity`: a
+distractor touching it, objects overlapping, ...) are rejected: the object placement alone is drawn
+again, from a stream derived from the generator's state at the start (``jumped``), so the generator
+itself advances exactly as for the first draw. A seed whose first draw is valid thus gives the
+episode it gave before rejection existed, bit for bit, and so do the generator's later draws (the
+surgeon's script) for every seed.
 """
 
 from __future__ import annotations
 
 import math
+from collections import Counter
 from dataclasses import dataclass, field, replace
 
 import mujoco
 import numpy as np
 
-from roboassist_vla.sim.exceptions import ConfigError
+from roboassist_vla.sim.exceptions import ConfigError, InvalidSceneError, PlacementError
 from roboassist_vla.sim.scene.objects import ObjectClass, footprint_half_extents
+from roboassist_vla.sim.scene.scene_validity import (
+    MIN_TARGET_GAP_M,
+    GraspArea,
+    Placement,
+    SceneCheck,
+    check_scene,
+)
 from roboassist_vla.sim.scene.surgeon import WORKING, ArmPose, SurgeonPose
 from roboassist_vla.sim.scene.tables import STERILE_TABLE, TableConfig
 
@@ -42,6 +57,12 @@ class RandomizationConfig:
         camera_pos_jitter: max global-camera shift along each axis, m.
         camera_rot_jitter: max global-camera rotation, rad.
         table_edge_margin: objects keep this far inside the table edge, m.
+        reject_invalid: redraw the object placement of a scene that fails
+            :func:`~roboassist_vla.sim.scene.scene_validity.check_scene` (``False``: the first draw, valid
+            or not, as before rejection existed).
+        min_target_gap: the gap a grasp target keeps to every other object's footprint, m.
+        max_scene_tries: draws of the object placement (the first included) before
+            :class:`~roboassist_vla.sim.exceptions.InvalidSceneError`.
     """
 
     enabled: bool = True
@@ -56,15 +77,21 @@ class RandomizationConfig:
     camera_pos_jitter: float = 0.04
     camera_rot_jitter: float = 0.02
     table_edge_margin: float = 0.03
+    reject_invalid: bool = True
+    min_target_gap: float = MIN_TARGET_GAP_M
+    max_scene_tries: int = 100
 
     def __post_init__(self) -> None:
         lo, hi = self.light_diffuse
         if not 0.0 <= lo <= hi <= 1.0:
             raise ConfigError("randomization.light_diffuse", self.light_diffuse, "0 <= low <= high <= 1")
         for name in ("table_xy_jitter", "table_yaw_jitter", "surgeon_arm_jitter", "camera_pos_jitter",
-                     "camera_rot_jitter", "light_direction_jitter", "table_edge_margin"):  # fmt: skip
+                     "camera_rot_jitter", "light_direction_jitter", "table_edge_margin",
+                     "min_target_gap"):  # fmt: skip
             if getattr(self, name) < 0.0:
                 raise ConfigError(f"randomization.{name}", getattr(self, name), "a non-negative value")
+        if self.max_scene_tries < 1:
+            raise ConfigError("randomization.max_scene_tries", self.max_scene_tries, "at least 1")
 
 
 @dataclass(frozen=True)
@@ -112,6 +139,7 @@ class EpisodeSample:
     surgeon_working: SurgeonPose
     camera_shift: tuple[float, float, float]
     camera_rotation: tuple[float, float, float, float]
+    placement_draws: int = 1  # object placements drawn until a valid scene (1: the first draw)
 
 
 def _jitter_tables(
@@ -146,6 +174,27 @@ def turned_half_extents(half: tuple[float, float], max_yaw: float) -> np.ndarray
     return np.array(out)
 
 
+def _anywhere(tables: dict[str, TableConfig]) -> SpawnRegion:
+    """The region of an object without one: the whole sterile table."""
+    return SpawnRegion(STERILE_TABLE, tables[STERILE_TABLE].center, tuple(tables[STERILE_TABLE].half_extents))
+
+
+def _placements(
+    objects: dict[str, ObjectPose],
+    classes: dict[str, ObjectClass],
+    tables: dict[str, TableConfig],
+    regions: dict[str, SpawnRegion],
+) -> dict[str, Placement]:
+    """The scene as :func:`check_scene` reads it: the objects with a region are the grasp targets."""
+    out = {}
+    for name, pose in objects.items():
+        region = regions.get(name)
+        table = region.table if region is not None else STERILE_TABLE
+        area = None if region is None else GraspArea(region.center, region.half_extents, region.clear_radius)
+        out[name] = Placement(classes[name], pose.pos[:2], pose.yaw, table, tables[table], area)
+    return out
+
+
 def _place_objects(
     classes: dict[str, ObjectClass],
     tables: dict[str, TableConfig],
@@ -161,8 +210,7 @@ def _place_objects(
     order += sorted((n for n in classes if n not in regions), key=lambda n: -classes[n].footprint_radius)
     for name in order:
         cls = classes[name]
-        region = regions.get(name, SpawnRegion(STERILE_TABLE, tables[STERILE_TABLE].center,
-                                               tuple(tables[STERILE_TABLE].half_extents)))  # fmt: skip
+        region = regions.get(name) or _anywhere(tables)
         if region.table not in tables:
             raise ConfigError("spawn.table", region.table, f"one of {list(tables)}")
         table = tables[region.table]
@@ -175,7 +223,7 @@ def _place_objects(
             if all(np.linalg.norm(xy - p) >= r + cls.footprint_radius for p, r, _ in placed):
                 break
         else:
-            raise ConfigError("objects", list(classes), f"a set that fits on {region.table} (placing {name})")
+            raise PlacementError(list(classes), region.table, name)
         yaw = 0.0
         if cfg.object_yaw and cfg.enabled:  # one draw either way: the stream of the next objects is kept
             yaw = float(rng.uniform(-math.pi, math.pi)) if squared is None else (
@@ -202,13 +250,19 @@ def sample_episode(
     ``regions`` pins chosen objects (by class name) to a spawn region (e.g. the grasp target in the
     robot's reach); the table poses in ``regions`` are nominal and move with the table jitter.
     """
+    # The redraws' stream: the generator's state jumped far ahead, taken before any draw (it leaves
+    # the generator as it is).
+    redraws = np.random.Generator(rng.bit_generator.jumped()) if cfg.reject_invalid else None
     jittered = _jitter_tables(tables, cfg, rng)
-    moved_regions = {}
-    for name, region in (regions or {}).items():
-        nominal, moved = tables[region.table], jittered[region.table]
-        local = nominal.rotation().T @ (np.asarray(region.center) - np.asarray(nominal.center))
-        moved_regions[name] = replace(region, center=tuple(moved.to_world(local)))
-    objects = _place_objects(classes, jittered, moved_regions, cfg, rng)
+    moved_regions = _moved_regions(regions or {}, tables, jittered)
+    try:
+        objects: dict[str, ObjectPose] | PlacementError = _place_objects(
+            classes, jittered, moved_regions, cfg, rng
+        )
+    except PlacementError as exc:
+        if redraws is None:
+            raise
+        objects = exc  # redrawn below, like an invalid scene
     colours = {}
     for name, cls in classes.items():
         k = int(rng.integers(len(cls.palette)))
@@ -228,6 +282,10 @@ def sample_episode(
         cam_shift[:] = 0.0
     axis /= np.linalg.norm(axis)
     quat = (math.cos(angle / 2), *(axis * math.sin(angle / 2)).tolist())
+    draws = 1
+    if redraws is not None:
+        objects, draws = _valid_objects(objects, classes, jittered, moved_regions, cfg, redraws)
+    assert isinstance(objects, dict)
     working = SurgeonPose(
         WORKING.body_yaw,
         ArmPose(*(np.array(_arm(WORKING.left)) + arm_noise[:4]).tolist()),
@@ -237,8 +295,71 @@ def sample_episode(
         seed=seed, tables=jittered, objects=objects, colours=colours,
         light_diffuse=tuple(diffuse.tolist()), light_dirs=tuple(tuple(d) for d in dir_noise.tolist()),
         surgeon_height=height, surgeon_working=working, camera_shift=tuple(cam_shift.tolist()),
-        camera_rotation=quat,
+        camera_rotation=quat, placement_draws=draws,
     )  # fmt: skip
+
+
+def _moved_regions(
+    regions: dict[str, SpawnRegion], nominal: dict[str, TableConfig], jittered: dict[str, TableConfig]
+) -> dict[str, SpawnRegion]:
+    """``regions`` (given on the ``nominal`` tables) carried along with their table's jitter."""
+    out = {}
+    for name, region in regions.items():
+        before, after = nominal[region.table], jittered[region.table]
+        local = before.rotation().T @ (np.asarray(region.center) - np.asarray(before.center))
+        out[name] = replace(region, center=tuple(after.to_world(local)))
+    return out
+
+
+def check_episode(
+    sample: EpisodeSample,
+    classes: dict[str, ObjectClass],
+    tables: dict[str, TableConfig],
+    regions: dict[str, SpawnRegion] | None = None,
+    min_gap: float = MIN_TARGET_GAP_M,
+) -> SceneCheck:
+    """:func:`check_scene` of ``sample``'s objects, as :func:`sample_episode` checks them: ``tables``
+    and ``regions`` are the nominal ones ``sample`` was drawn with (``classes``: at least the classes of
+    ``sample.objects``)."""
+    moved = _moved_regions({n: r for n, r in (regions or {}).items() if n in sample.objects}, tables,
+                           sample.tables)  # fmt: skip
+    classes = {n: classes[n] for n in sample.objects}
+    return check_scene(_placements(sample.objects, classes, sample.tables, moved), min_gap)
+
+
+def _valid_objects(
+    first: dict[str, ObjectPose] | PlacementError,
+    classes: dict[str, ObjectClass],
+    tables: dict[str, TableConfig],
+    regions: dict[str, SpawnRegion],
+    cfg: RandomizationConfig,
+    redraws: np.random.Generator,
+) -> tuple[dict[str, ObjectPose], int]:
+    """``first`` if it is a valid scene, else the first valid placement drawn from ``redraws`` (a
+    :class:`PlacementError`: a placement that found no spot for an object); and how many placements
+    were drawn (``first`` included)."""
+    seen: Counter[str] = Counter()  # tries with a problem, by object
+    last: dict[str, str] = {}
+    for attempt in range(cfg.max_scene_tries):
+        objects = first
+        if attempt:
+            try:
+                objects = _place_objects(classes, tables, regions, cfg, redraws)
+            except PlacementError as exc:
+                objects = exc
+        if isinstance(objects, PlacementError):
+            problems = {objects.obj: f"no free spot for {objects.obj} on its table"}
+        else:
+            check = check_scene(_placements(objects, classes, tables, regions), cfg.min_target_gap)
+            if check.valid:
+                return objects, attempt + 1
+            problems = {}
+            for problem in check.problems:
+                problems.setdefault(problem.obj, str(problem))
+        seen.update(problems.keys())
+        last.update(problems)
+    obj, count = seen.most_common(1)[0]
+    raise InvalidSceneError(obj, last[obj], count, cfg.max_scene_tries)
 
 
 def _arm(arm: ArmPose) -> list[float]:
