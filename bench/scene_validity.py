@@ -3,7 +3,7 @@ the sampler rejects invalid ones (:mod:`roboassist_vla.sim.scene.scene_validity`
 
 Run: ``.venv/bin/python bench/scene_validity.py [--scenes=1000] [--first_seed=0]
 [--classes='[bottle,gauze]'] [--rows='[surgical_instrument+gauze]'] [--min_gap=0.032]``
-(sampling only: no physics step, no rendering; ~1 min for the defaults on one core).
+(sampling only: no physics step, no rendering; ~2 min for the defaults on one core).
 
 Per ``grasp_<class>`` task (``GraspEnv`` with its distractors, the seeds ``bench/experts.py`` runs:
 ``reset(seed=s)``, s = first_seed, first_seed + 1, ...) and per deployment instrument row (the

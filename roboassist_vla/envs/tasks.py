@@ -6,9 +6,11 @@ Every task starts the robot at a fixed-base station (pelvis held, see
 
 - ``GraspEnv`` (``grasp_<class>``): the robot stands at the sterile table; the target object lies
   within the right hand's reach (seeded ±4 cm and yaw), the other classes as distractors elsewhere on
-  the table. Success: the object is >= 5 cm above its resting height and touches the hand only. A
-  two-hand class (``ObjectClass.hands == 2``: the aluminium box, the surgical drape) drives both arms,
-  lies centred between the hands, squared with the table, and may touch both hands.
+  the table, none within a hand's width of it (the sampler redraws such scenes,
+  :mod:`roboassist_vla.sim.scene.scene_validity`). Success: the object is >= 5 cm above its resting
+  height and touches the hand only. A two-hand class (``ObjectClass.hands == 2``: the aluminium box,
+  the surgical drape) drives both arms, lies centred between the hands, squared with the table, and
+  may touch both hands.
 - ``PlaceEnv`` (``place``): the robot stands at the handover table holding the object, in the closed
   grasp the grasp skill ends in or, for the flat classes, on the open palm (established by physics,
   :mod:`roboassist_vla.envs.in_hand`). Success: the object rests inside the target area on
