@@ -149,8 +149,18 @@ def test_the_gap_is_symmetric_and_agrees_with_the_vertices(a, b, xa, ya, xb, yb,
     if gap > 0:  # apart: no vertex of one lies in the other, and the nearest vertex pair is no closer
         assert all(point_polygon_distance(v, pb) >= gap - 1e-12 for v in pa)
         assert np.min(np.linalg.norm(pa[:, None] - pb[None], axis=2)) >= gap - 1e-12
-    else:  # overlapping or touching: some vertex of one is in the other, or their edges cross
-        assert gap >= -max(np.ptp(pa, axis=0).max(), np.ptp(pb, axis=0).max())
+    else:  # overlapping or touching: the centroid of one lies no further than its own size from the other
+        assert point_polygon_distance(pa.mean(axis=0), pb) <= np.ptp(pa, axis=0).max() + 1e-12
+
+
+@settings(max_examples=200, deadline=None)
+@given(a=_names, b=_names, xb=_coord, yb=_coord, ta=_yaw, tb=_yaw, dx=_coord, dy=_coord)
+def test_the_gap_changes_no_faster_than_the_objects_move(a, b, xb, yb, ta, tb, dx, dy):
+    """Apart or overlapping, shifting one footprint by v changes the gap by at most |v|."""
+    pa = world_footprint(_distractor(OBJECT_CLASSES[a], (0.0, 0.0), ta))
+    pb = world_footprint(_distractor(OBJECT_CLASSES[b], (xb, yb), tb))
+    shifted = polygon_gap(pa, pb + np.array([dx, dy]))
+    assert abs(shifted - polygon_gap(pa, pb)) <= math.hypot(dx, dy) + 1e-9
 
 
 @settings(max_examples=200, deadline=None)

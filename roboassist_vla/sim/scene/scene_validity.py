@@ -12,7 +12,7 @@ target also carries its :class:`GraspArea`). :func:`check_scene` returns every :
   (the spawn region its grasp expects).
 
 A footprint is the convex hull of the object's floor projection (every part, round parts as
-circumscribed 16-gons, so it never lies inside the true outline); gaps are the exact distances
+circumscribed 16-gons, so it holds the true outline); gaps are the exact distances
 between those polygons, negative (the penetration depth) where they overlap. World floor plane
 (x, y), metres, radians.
 
