@@ -248,7 +248,13 @@ def sample_episode(
     """Draw one episode; the draws happen in a fixed order, so equal generators give equal samples.
 
     ``regions`` pins chosen objects (by class name) to a spawn region (e.g. the grasp target in the
-    robot's reach); the table poses in ``regions`` are nominal and move with the table jitter.
+    robot's reach); the table poses in ``regions`` are nominal and move with the table jitter. An
+    object with a region is a grasp target for :func:`check_scene`. With ``cfg.reject_invalid`` the
+    generator's bit generator must have ``jumped()`` (PCG64, NumPy's and gymnasium's default).
+
+    Raises:
+        PlacementError: (``reject_invalid=False``) no free spot for an object.
+        InvalidSceneError: (``reject_invalid=True``) no valid scene in ``cfg.max_scene_tries`` draws.
     """
     # The redraws' stream: the generator's state jumped far ahead, taken before any draw (it leaves
     # the generator as it is).
