@@ -6,9 +6,11 @@ Every task starts the robot at a fixed-base station (pelvis held, see
 
 - ``GraspEnv`` (``grasp_<class>``): the robot stands at the sterile table; the target object lies
   within the right hand's reach (seeded ±4 cm and yaw), the other classes as distractors elsewhere on
-  the table. Success: the object is >= 5 cm above its resting height and touches the hand only. A
-  two-hand class (``ObjectClass.hands == 2``: the aluminium box, the surgical drape) drives both arms,
-  lies centred between the hands, squared with the table, and may touch both hands.
+  the table, none within a hand's width of it (the sampler redraws such scenes,
+  :mod:`roboassist_vla.sim.scene.scene_validity`). Success: the object is >= 5 cm above its resting
+  height and touches the hand only. A two-hand class (``ObjectClass.hands == 2``: the aluminium box,
+  the surgical drape) drives both arms, lies centred between the hands, squared with the table, and
+  may touch both hands.
 - ``PlaceEnv`` (``place``): the robot stands at the handover table holding the object, in the closed
   grasp the grasp skill ends in or, for the flat classes, on the open palm (established by physics,
   :mod:`roboassist_vla.envs.in_hand`). Success: the object rests inside the target area on
@@ -153,7 +155,7 @@ class GraspEnv(RoboAssistEnv):
     def _nominal_station(self) -> Station:
         return table_station(self.scene.tables[STERILE_TABLE].config, self.scene.config.station_distance)
 
-    def _sample(self, rng: np.random.Generator) -> EpisodeSample:
+    def _spawn_regions(self) -> dict[str, SpawnRegion]:
         if self.two_hand:
             station = self._nominal_station()
             centre = station.to_world(BIMANUAL_GRASP_SPAWN)
@@ -169,9 +171,11 @@ class GraspEnv(RoboAssistEnv):
             side = self.layout.primary_side
             reach = self._nominal_station().to_world((x, y if side == "right" else -y))
             region = SpawnRegion(STERILE_TABLE, tuple(reach), _GRASP_JITTER)
-        regions = {self.target: region}
+        return {self.target: region}
+
+    def _sample(self, rng: np.random.Generator) -> EpisodeSample:
         on_table = self.scene.config.objects if self.distractors else (self.target,)
-        return self.scene.sample(rng, on_table=on_table, regions=regions)
+        return self.scene.sample(rng, on_table=on_table, regions=self._spawn_regions())
 
     def _station(self, sample: EpisodeSample) -> Station:
         if self.two_hand:  # docked at the table as it lies: the two-hand grasp has no reach to spare
