@@ -10,19 +10,19 @@ from roboassist_vla.runtime.deployment import DeploymentResult
 
 # What this runtime does not do yet; printed in every report so that no reader mistakes it for done.
 MISSING = (
-    "grasps that hold on the walking base (`bench/deploy.py --n=20`, seeds 0-19: the gauze's edge grasp "
-    "completed 15/33 tries, the instrument's 2/22): the instrument's flat claw (about half of its turns) "
-    "loses it within ~0.5 s of the lift, the base creeps ~5 cm forward as the arm reaches out, and it "
-    "stops 2-15 cm off a work station in about a quarter of the tries",
-    "handovers that complete on the walking base (2/14 in the same run): the expert stalls over the "
-    "palm (5x), L3 latches on the arm's joint speed or oscillation (4x), the gauze falls off the "
-    "surgeon's palm after the release (3x)",
+    "a procedure completed within its budget (`bench/deploy.py --n=20`, seeds 0-19: 0/20; 8 runs "
+    "delivered the gauze, at 113-163 s of 171 s): one delivery takes 60-90 s on the walking base and an "
+    "order update that puts the gauze first makes the robot put back the instrument it holds",
+    "grasps that always hold on the walking base (same run: instrument 12/23 tries, gauze 17/27): the "
+    "instrument's lateral pinch lifts it only 1.2 cm in 9 tries (its flat claw, which the station's "
+    "turn avoids, loses it within 0.5 s), the gauze's edge rake does not lift it in 10",
+    "handovers whose object stays in the surgeon's hand (7/18): the gauze falls off the palm after the "
+    "release (6x)",
     "learned skills by default: `--skills.source=learned` runs the shipped experts, most of them below "
     "90% in their own envs, so the default is the scripted experts",
     "two-hand place and handover (drape, box): the scripted experts need the per-skill env's two-hand "
     "held start; the skill fails with that reason",
-    "left-hand manipulation: the experts use the right hand (the planner is given only that hand); "
-    "placing a held object back on the sterile table to free the hand is not a skill yet",
+    "left-hand manipulation: the experts use the right hand (the planner is given only that hand)",
 )
 
 
