@@ -14,8 +14,9 @@ MISSING = (
     "delivered the gauze, at 113-163 s of 171 s): one delivery takes 60-90 s on the walking base and an "
     "order update that puts the gauze first makes the robot put back the instrument it holds",
     "grasps that always hold on the walking base (same run: instrument 12/23 tries, gauze 17/27): the "
-    "instrument's lateral pinch lifts it only 1.2 cm in 9 tries (its flat claw, which the station's "
-    "turn avoids, loses it within 0.5 s), the gauze's edge rake does not lift it in 10",
+    "instrument slips out of its lateral pinch within ~0.5 s of the lift and lands on its edge in 9 "
+    "tries (its flat claw, which the station's turn avoids, always does), the gauze's edge rake does "
+    "not lift it in 10",
     "handovers whose object stays in the surgeon's hand (7/18): the gauze falls off the palm after the "
     "release (6x)",
     "learned skills by default: `--skills.source=learned` runs the shipped experts, most of them below "
