@@ -50,6 +50,7 @@ from roboassist_vla.control.whole_body_controller import pass_through
 from roboassist_vla.envs.base import RoboAssistEnv
 from roboassist_vla.envs.predicates import (
     Delivery,
+    PlaceCheck,
     WorkflowCheck,
     handover_check,
     omega_violation,
@@ -59,6 +60,7 @@ from roboassist_vla.envs.predicates import (
 from roboassist_vla.sim.exceptions import ConfigError
 from roboassist_vla.sim.scene.operating_room import OperatingRoomConfig, Station, set_base_pose, table_station
 from roboassist_vla.sim.scene.randomization import EpisodeSample, SpawnRegion
+from roboassist_vla.sim.scene.regions import OrientedBox
 from roboassist_vla.sim.scene.surgeon import SurgeonScript, workflow_script, working_script
 from roboassist_vla.sim.scene.tables import HANDOVER_TABLE, STERILE_TABLE
 
@@ -278,12 +280,17 @@ class WorkflowEnv(RoboAssistEnv):
         self._held_steps[name] = check.held_steps
         if check.success:
             return "handover"
-        top = self.model.geom(self.scene.tables[HANDOVER_TABLE].top_geom).id
         assert self.sample is not None
-        area = self.sample.tables[HANDOVER_TABLE].footprint()
-        if place_check(self.model, self.data, body, geoms, hands, top, area).success:
+        if self.place_check(name, HANDOVER_TABLE, self.sample.tables[HANDOVER_TABLE].footprint()).success:
             return "place"
         return None
+
+    def place_check(self, name: str, table: str, area: OrientedBox) -> PlaceCheck:
+        """The object of class ``name`` rests on ``table``'s top inside ``area`` (world frame), touched
+        by neither robot hand (:func:`~roboassist_vla.envs.predicates.place_check`)."""
+        body, geoms = self.object_ids(name)
+        top = self.model.geom(self.scene.tables[table].top_geom).id
+        return place_check(self.model, self.data, body, geoms, self._both_hands, top, area)
 
     def _check(self) -> WorkflowCheck | None:
         if not self.needs:

@@ -37,7 +37,7 @@ import mink
 import numpy as np
 
 from roboassist_vla.control import Pose2D
-from roboassist_vla.envs.predicates import LIFT_HEIGHT, GraspCheck, grasp_check, place_check
+from roboassist_vla.envs.predicates import LIFT_HEIGHT, GraspCheck, grasp_check
 from roboassist_vla.planner.robot_task import ParamValue
 from roboassist_vla.runtime.base_motion import (
     HANDOVER_STATION,
@@ -134,11 +134,6 @@ class ManipulationSkill(Skill):
         self.station = station
         # Whatever the hand held is let go of (place, handover) or not yet held (a new grasp) from here.
         self.ctx.carrying = None
-        cfg = WALKING_WORK_STATION if env.base == "walking" else WORK_STATION
-        limit = self.ctx.limits.station_s
-        if self.kind == "handover":
-            cfg, limit = HANDOVER_STATION, self.ctx.limits.handover_station_s
-        self._station_drive = (Pose2D(station.x, station.y, station.yaw), cfg, limit)
         self.drive = self._new_station_drive()
         self.phase, self.steps = "station", 0
         self._restations = 0
@@ -217,8 +212,13 @@ class ManipulationSkill(Skill):
         self._enter("station")
 
     def _new_station_drive(self) -> BaseDrive:
-        goal, cfg, limit = self._station_drive
-        return BaseDrive(goal, [], cfg, limit)
+        """A fresh drive to this skill's work station, with the tolerances and time limit of its kind."""
+        cfg = WALKING_WORK_STATION if self.ctx.env.base == "walking" else WORK_STATION
+        limit = self.ctx.limits.station_s
+        if self.kind == "handover":
+            cfg, limit = HANDOVER_STATION, self.ctx.limits.handover_station_s
+        station = self.station
+        return BaseDrive(Pose2D(station.x, station.y, station.yaw), [], cfg, limit)
 
     def _act(self, obs: dict[str, Any], info: dict[str, Any]) -> SkillTick:
         ctx = self.ctx
@@ -269,12 +269,8 @@ class ManipulationSkill(Skill):
     def _verify_returned(self) -> SkillTick:
         """A place back on the sterile table: no delivery to count, so the effect is the per-skill
         place task's predicate on that table and the object's own spot."""
-        env = self.ctx.env
         assert self.area is not None
-        body, geoms = env.object_ids(self.obj)
-        top = env.model.geom(env.scene.tables[STERILE_TABLE].top_geom).id
-        hands = np.concatenate([env.hand_geoms(s) for s in ("left", "right")])
-        check = place_check(env.model, env.data, body, geoms, hands, top, self.area)
+        check = self.ctx.env.place_check(self.obj, STERILE_TABLE, self.area)
         if check.success:
             return SkillTick.succeeded(f"{self.obj} back on the sterile table")
         return SkillTick.failed(
