@@ -60,6 +60,8 @@ class CarryResult:
     latches: int
     fell: bool
     sim_s: float
+    grasp_s: float  # simulated seconds the grasp skill took
+    navigate_s: float  # ... and the navigation (0 when the grasp failed)
 
 
 def procedure_with(obj: str) -> str:
@@ -110,6 +112,7 @@ def carry_episode(cfg: CarryBenchConfig, obj: str, seed: int) -> CarryResult:
 
     hold = lambda: state["hold"]  # noqa: E731
     grasp = _run_skill(dep, build_skill(f"grasp_{obj}", ctx, hold), {"hand": "right"}, state, on_step)
+    grasp_s = env.time
     grasped = grasp.startswith("succeeded") and perception.held_by(obj) is not None
     detail = grasp
     if grasped:
@@ -118,7 +121,7 @@ def carry_episode(cfg: CarryBenchConfig, obj: str, seed: int) -> CarryResult:
         detail = nav
     held = grasped and not env.fell and perception.held_by(obj) is not None
     return CarryResult(obj, seed, grasped, held, lost[0] if lost else None, detail, len(dep.safety.latches),
-                       env.fell, env.time)  # fmt: skip
+                       env.fell, env.time, grasp_s, env.time - grasp_s if grasped else 0.0)  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -131,14 +134,18 @@ def main(argv: list[str] | None = None) -> None:
             rows.append(r)
             lost = f"lost at {r.lost_at:.1f} s" if r.lost_at is not None else ""
             line = f"{obj:20s} seed {seed:2d} grasped {r.grasped!s:5s} held {r.held!s:5s} {lost:16s} "
-            print(line + f"latches {r.latches} fell {r.fell} sim {r.sim_s:5.1f} s | {r.detail}", flush=True)
+            times = f"grasp {r.grasp_s:4.1f} s navigate {r.navigate_s:4.1f} s"
+            print(line + f"latches {r.latches} fell {r.fell} {times} | {r.detail}", flush=True)
     print(f"\ncarry to {cfg.to}, base {cfg.base} ({time.perf_counter() - wall:.0f} s wall)")
     for obj in cfg.classes:
         mine = [r for r in rows if r.obj == obj]
         g = sum(r.grasped for r in mine)
         h = sum(r.held for r in mine)
+        times = [r.grasp_s for r in mine if r.grasped], [r.navigate_s for r in mine if r.held]
+        mean = [f"{np.mean(t):.1f}" if t else "-" for t in times]
         print(f"{obj:20s} grasped {g}/{len(mine)}  held after transport {h}/{g} of grasped, "
-              f"{h}/{len(mine)} overall {wilson_interval(h, len(mine))}")  # fmt: skip
+              f"{h}/{len(mine)} overall {wilson_interval(h, len(mine))}; mean s: grasp {mean[0]}, "
+              f"navigate {mean[1]}")  # fmt: skip
     total = sum(r.held for r in rows)
     print(f"{'all':20s} held {total}/{len(rows)} {wilson_interval(total, len(rows))}")
 

@@ -42,6 +42,7 @@ from roboassist_vla.planner.residual_replanner import regenerate, suffix_start
 from roboassist_vla.planner.robot_task import RobotTask, TaskRole, TaskStatus
 from roboassist_vla.planner.skills import SkillLibrary, default_skill_library
 from roboassist_vla.planner.workflow_knowledge import Procedure
+from roboassist_vla.planner.vocabulary import HANDS, grasp_skill
 from roboassist_vla.planner.world_state import WorldState
 
 
@@ -113,24 +114,36 @@ def dispatch_earliest(
     return (*tasks[:j], running, *tasks[j + 1 :]), (*history, record), (Dispatch(running),)
 
 
-def still_needed(task: RobotTask, state: AgentState) -> bool:
+def still_needed(task: RobotTask, state: AgentState, hands: tuple[str, ...] = HANDS) -> bool:
     """An executing task the revised plan keeps rather than interrupts.
 
     A preparatory task (walk, grasp, stow) is still needed while its requirement is open with the
     same content and none of its gating nodes was revoked: whatever else changed (the order, a
     later requirement), the new plan starts from its expected effect, so the grasp of an object
-    whose delivery moved later is kept and the object carried. A delivery is needed only while its
-    requirement is the next one to deliver: delivering anything else now breaks the order.
+    whose delivery moved later is kept and the object carried in one of the usable ``hands`` —
+    unless that grasp would take the last free hand while an object due before it still has to be
+    grasped: the plan would then put the object back at once (one-hand robot: a grasp, a walk and a
+    place, ~30-40 s on the walking G1, against an interrupted grasp that was seconds old). A delivery
+    is needed only while its requirement is the next one to deliver: delivering anything else now
+    breaks the order.
     """
     if state.phi.gate(task.task_id).invalidated_by(state.track):
         return False
     req = state.memory.requirement(task.requirement_id) if task.requirement_id else None
-    open_ids = [r.req_id for r in state.memory.open]
+    open_reqs = state.memory.open
+    open_ids = [r.req_id for r in open_reqs]
     if req is None or req.req_id not in open_ids:
         return task.requirement_id is None and task.role is not TaskRole.DELIVER
     if task.requirement_key and task.requirement_key != req.key:
         return False
-    return task.role is not TaskRole.DELIVER or open_ids[0] == req.req_id
+    if task.role is TaskRole.DELIVER:
+        return open_ids[0] == req.req_id
+    if task.skill == grasp_skill(req.obj):
+        due_first = open_reqs[: open_ids.index(req.req_id)]
+        to_grasp = [r for r in due_first if state.world.hand_of(r.obj) is None]
+        free = [h for h in state.world.free_hands() if h in hands]
+        return not to_grasp or len(free) > 1
+    return True
 
 
 @dataclass(frozen=True)
@@ -222,7 +235,7 @@ class RoboAssistAgent:
             k = suffix_start(self.config.replanning, state.tasks, div)
             executing = state.executing
             if executing is not None and state.tasks.index(executing) >= k:
-                if still_needed(executing, state):
+                if still_needed(executing, state, self.skills.hands):
                     # The new plan starts from its expected effect instead of walking back for it.
                     k = state.tasks.index(executing) + 1
                 else:

@@ -9,6 +9,7 @@ settle count is in control periods here (30 Hz), not in 50 Hz policy ticks.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import replace
 
 import numpy as np
@@ -23,8 +24,11 @@ from roboassist_vla.envs.workflow import WorkflowEnv
 # wherever both axes have stopped (with 0.5, a kinematic base stopping at 1.3 cm on both axes waits
 # forever at 1.8 cm).
 # Every navigation goal is followed by a skill's own step to its work station, so the arrival is loose:
-# inside 5 cm the walking base kept stepping about the goal until the time limit.
-NAVIGATION = NavigationConfig(settle_ticks=30, stop_band=0.75, position_tolerance=0.1,
+# inside 5 cm the walking base kept stepping about the goal until the time limit. Inside 10 cm it still
+# did at the operating table (bench/carry.py, gauze seeds 0-9: 3 of 9 carries "not reached in 70 s",
+# 0.11-0.13 m off): each time the command stops, the walking base drifts 5-10 cm sideways within ~1 s
+# (traced), so it never stood 1 s (30 control periods) inside the band; 15 cm and 0.5 s hold it.
+NAVIGATION = NavigationConfig(settle_ticks=15, stop_band=0.75, position_tolerance=0.15,
                               heading_tolerance=math.radians(8.0))  # fmt: skip
 WORK_STATION = NavigationConfig(
     settle_ticks=10, position_tolerance=0.012, heading_tolerance=math.radians(2.0), max_speed=0.3,
@@ -58,6 +62,18 @@ def base_state(env: WorkflowEnv) -> BaseState:
     return BaseState(float(x), float(y), float(yaw), 0.0, 0.0, 0.0, env.time)
 
 
+def stance_state(samples: Sequence[BaseState]) -> BaseState:
+    """Where a walking base stands: the mean planar pose of ``samples`` (about a gait cycle of
+    ticks). Its pelvis sways 3-7 cm to either side with every step, also while it steps in place
+    (traced at the grasp stations), so one instant's pose says more about the step than the stance."""
+    if not samples:
+        raise ValueError("stance_state needs at least one sample")
+    yaw = math.atan2(sum(math.sin(s.yaw) for s in samples), sum(math.cos(s.yaw) for s in samples))
+    n = len(samples)
+    x, y = sum(s.x for s in samples) / n, sum(s.y for s in samples) / n
+    return BaseState(x, y, yaw, 0.0, 0.0, 0.0, samples[-1].time)
+
+
 def pose_of(env: WorkflowEnv) -> Pose2D:
     s = base_state(env)
     return Pose2D(s.x, s.y, s.yaw)
@@ -70,9 +86,13 @@ MAX_YAW_ACCEL = 1.5
 # Walking with an object in the hand: slower, gentler turns (the held object's inertia pulls on the
 # fingers' squeeze at every start, stop and turn of the base; the corrective in-place steps of a 5 cm
 # arrival shook a bottle out of the hand after a 55 s carry).
-CARRYING = replace(NAVIGATION, max_speed=0.3, max_lateral_speed=0.15, max_yaw_rate=0.3)
+# Turning at 0.5 rad/s (was 0.3; the bottle's limit above): the carry's two turns on the spot, ~1.5 rad
+# leaving the sterile table and ~2.2 rad at the staging pose, took 12 of its 34 s (bench/carry.py,
+# gauze seeds 0-9: 34.0 -> 30.5 s per carry, held 9/9 -> 8/9, the one lost at the staging pose on the
+# seed that also lost it at 0.3 rad/s before the 15 cm arrival).
+CARRYING = replace(NAVIGATION, max_speed=0.3, max_lateral_speed=0.15, max_yaw_rate=0.5)
 CARRY_ACCEL = 0.3
-CARRY_YAW_ACCEL = 0.6
+CARRY_YAW_ACCEL = 1.0
 
 
 class BaseDrive:
@@ -114,13 +134,17 @@ class BaseDrive:
         )
         return self._last
 
-    def errors(self, env: WorkflowEnv) -> tuple[float, float]:
-        return self.follower.errors(base_state(env))
+    def errors(self, env: WorkflowEnv, state: BaseState | None = None) -> tuple[float, float]:
+        """Distance (m) and heading error (rad) to the goal from ``state`` (default: the base now)."""
+        return self.follower.errors(base_state(env) if state is None else state)
 
-    def within_tolerance(self, env: WorkflowEnv, position_m: float | None = None) -> bool:
-        """Inside the follower's arrival tolerances now (a walking base at a goal keeps shifting its
-        weight in and out of the tighter hold band); ``position_m`` replaces the position tolerance."""
-        distance, heading = self.errors(env)
+    def within_tolerance(
+        self, env: WorkflowEnv, position_m: float | None = None, state: BaseState | None = None
+    ) -> bool:
+        """Inside the follower's arrival tolerances now, or at ``state`` (a walking base at a goal keeps
+        shifting its weight in and out of the tighter hold band); ``position_m`` replaces the position
+        tolerance."""
+        distance, heading = self.errors(env, state)
         cfg = self.follower.cfg
         limit = cfg.position_tolerance if position_m is None else position_m
         return distance < limit and abs(heading) < cfg.heading_tolerance

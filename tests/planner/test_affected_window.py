@@ -103,7 +103,7 @@ class SpliceChecker:
         if running is None:
             return
         interrupted = any(isinstance(c, Interrupt) and c.task_id == running.task_id for c in result.commands)
-        needed = still_needed(running, perceived)
+        needed = still_needed(running, perceived, self.agent.skills.hands)
         self.interrupts.append((running.skill, interrupted))
         if needed:
             assert not interrupted, running
@@ -114,7 +114,16 @@ class SpliceChecker:
             req = perceived.memory.requirement(running.requirement_id or "")
             if req is not None and req.req_id in {r.req_id for r in perceived.memory.open}:
                 revoked = perceived.phi.gate(running.task_id).invalidated_by(perceived.track)
-                assert revoked or not interrupted, running
+                # ... or it is the grasp that would leave no free hand for an object due before it.
+                world, hands = perceived.world, self.agent.skills.hands
+                earlier = [r for r in perceived.memory.open if r.req_id != req.req_id]
+                earlier = earlier[: [r.req_id for r in perceived.memory.open].index(req.req_id)]
+                last_hand = (
+                    running.skill == f"grasp_{req.obj}"
+                    and any(world.hand_of(r.obj) is None for r in earlier)
+                    and sum(h in hands for h in world.free_hands()) <= 1
+                )
+                assert revoked or last_hand or not interrupted, running
 
 
 @SETTINGS

@@ -8,6 +8,7 @@ from roboassist_vla.planner.human_track import NodeSource
 from roboassist_vla.planner.memory import OrderUpdate
 from roboassist_vla.planner.observations import Dispatch, Interrupt, Observations, TaskFeedback
 from roboassist_vla.planner.robot_task import TaskRole, TaskStatus
+from roboassist_vla.planner.skills import default_skill_library
 from roboassist_vla.planner.workflow_knowledge import Procedure
 
 from .conftest import run_until_blocked, start_world
@@ -117,8 +118,8 @@ def test_contradictory_evidence_revokes_confirmation_and_dependents(excision: Pr
     assert state.planning_calls[-1].k_star == state.index_of(handover.task_id) + 1
 
 
-def test_order_change_while_grasp_executes(excision: Procedure) -> None:
-    agent = RoboAssistAgent(excision)
+def _gauze_grasp_executing(agent: RoboAssistAgent, excision: Procedure):
+    """The instrument delivered, the gauze's grasp executing: (state, time, world)."""
     state, time, _ = run_until_blocked(agent, agent.initial_state(start_world(excision)))
     state, time = _confirm_field(agent, state, time)
     time += 1
@@ -138,6 +139,12 @@ def test_order_change_while_grasp_executes(excision: Procedure) -> None:
             state, Observations(time, feedback=(TaskFeedback(running.task_id, TaskStatus.COMPLETED, world),))
         )
         state = result.state
+    return state, time, world
+
+
+def test_order_change_while_grasp_executes(excision: Procedure) -> None:
+    agent = RoboAssistAgent(excision)
+    state, time, world = _gauze_grasp_executing(agent, excision)
     grasp = state.executing
     assert grasp is not None and grasp.skill == "grasp_gauze"
     completed_before = [t.task_id for t in state.tasks if t.status is TaskStatus.COMPLETED]
@@ -168,3 +175,25 @@ def test_order_change_while_grasp_executes(excision: Procedure) -> None:
         agent, agent.step(state, Observations(time, feedback=(fb,))).state, time, 40
     )
     assert state.memory.delivered >= {"excision.aluminum_box"}
+
+
+def test_order_change_interrupts_a_grasp_that_would_take_the_only_hand(excision: Procedure) -> None:
+    """A one-hand robot keeps no grasp of an object whose delivery moved behind one it has not grasped:
+    carrying it would mean putting it back before the new first grasp (a place, the walk and the
+    grasp again), so the grasp is interrupted and the new first object is grasped instead."""
+    agent = RoboAssistAgent(excision, skills=default_skill_library(hands=("right",)))
+    state, time, world = _gauze_grasp_executing(agent, excision)
+    grasp = state.executing
+    assert grasp is not None and grasp.skill == "grasp_gauze" and grasp.param("hand") == "right"
+    time += 1
+    result = agent.step(state, Observations(time, updates=(OrderUpdate(("aluminum_box", "gauze"), time),)))
+    assert result.commands == (Interrupt(grasp.task_id, result.commands[0].reason),)
+    # The executor reports the interrupted grasp (nothing held); the new plan grasps the box first and
+    # never stows the gauze.
+    time += 1
+    fb = TaskFeedback(grasp.task_id, TaskStatus.CANCELED, world)
+    result = agent.step(result.state, Observations(time, feedback=(fb,)))
+    state = result.state
+    pending = [t for t in state.tasks if t.status.unfinished]
+    assert [t.skill for t in pending if t.skill.startswith("grasp_")][:2] == ["grasp_aluminum_box", "grasp_gauze"]
+    assert not any(t.role is TaskRole.STOW for t in pending)

@@ -30,13 +30,14 @@ Phases, each a few control periods:
 from __future__ import annotations
 
 import time
+from collections import deque
 from collections.abc import Callable, Mapping
 from typing import Any
 
 import mink
 import numpy as np
 
-from roboassist_vla.control import Pose2D
+from roboassist_vla.control import BaseState, Pose2D
 from roboassist_vla.envs.predicates import LIFT_HEIGHT, GraspCheck, grasp_check
 from roboassist_vla.planner.robot_task import ParamValue
 from roboassist_vla.runtime.base_motion import (
@@ -45,6 +46,8 @@ from roboassist_vla.runtime.base_motion import (
     WALKING_WORK_STATION,
     WORK_STATION,
     BaseDrive,
+    base_state,
+    stance_state,
     with_base,
 )
 from roboassist_vla.runtime.expert_view import ExpertView
@@ -80,6 +83,10 @@ GRASP_ACCEPT_M = {"gauze": 0.025}
 # ``over`` (bench/deploy.py --n=10; traced on seed 0, where 4 cm farther delivers).
 WALKING_HANDOVER_BACK_M = 0.04
 RESTATIONS = 2  # steps back to the station after settling out of it, per skill
+# The settled check averages the base pose over this long (s, about one gait cycle): judged at one
+# instant, the pelvis' 3-7 cm sway with each step sent the base back to a station it stood on (grasp
+# seeds 1-3: 2 restations each, 15-20 s of a 25-38 s gauze grasp, the arm starting as far off anyway).
+STANCE_WINDOW_S = 1.0
 # After the station's time limit the base keeps stepping for up to this long (s) and the arm skill
 # starts the first moment it is within the accepted distance: the walking base hunts about its
 # station, passing through that distance every few seconds, and 10 of 28 skills had failed because
@@ -137,11 +144,15 @@ class ManipulationSkill(Skill):
         self.drive = self._new_station_drive()
         self.phase, self.steps = "station", 0
         self._restations = 0
+        # The last gait cycle's base poses (~1 s): the settled check judges where the base stands.
+        self._stance: deque[BaseState] = deque(maxlen=self.ctx.steps(STANCE_WINDOW_S))
 
     # -------------------------------------------------------------------------------- tick
     def tick(self, obs: dict[str, Any], info: dict[str, Any]) -> SkillTick:
         self.steps += 1
         limits = self.ctx.limits
+        if self.phase in ("station", "settle"):
+            self._stance.append(base_state(self.ctx.env))
         if self.phase == "station":
             return self._station()
         if self.phase == "settle":
@@ -203,7 +214,7 @@ class ManipulationSkill(Skill):
         task had put it)."""
         drive = self.drive
         assert drive is not None
-        settled = drive.within_tolerance(self.ctx.env, self._accept_m())
+        settled = drive.within_tolerance(self.ctx.env, self._accept_m(), stance_state(self._stance))
         if settled or self._restations >= RESTATIONS:
             self._enter("act")
             return
