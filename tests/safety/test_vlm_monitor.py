@@ -187,6 +187,94 @@ def test_poll_timeout_with_injected_clock(server: ThreadingHTTPServer) -> None:
     assert a is not None and a.label is Label.RISK and a.latency_s == 0.5 and a.observed_at_s == 7.0
 
 
+def test_a_socket_that_gave_up_before_the_loop_looked_is_a_timeout(server: ThreadingHTTPServer) -> None:
+    # The socket gives up 0.25 s in, after the 0.2 s deadline; the loop only looks at 0.6 s.
+    url = f"http://127.0.0.1:{server.server_address[1]}/slow/v1"
+    monitor = VLMMonitor(
+        VLMMonitorConfig(base_url=url, timeout_s=0.2, api_key_env="RA_TEST_NO_KEY"), socket_timeout_s=0.25
+    )
+    monitor.submit(_frames(4.0))
+    time.sleep(0.6)
+    a = monitor.poll()
+    assert a is not None and a.label is Label.RISK and a.reason == "timeout: no answer in 0.2 s"
+
+
+def test_the_socket_must_outlast_the_deadline() -> None:
+    cfg = VLMMonitorConfig(timeout_s=1.0, api_key_env="RA_TEST_NO_KEY")
+    with pytest.raises(InvalidConfigError, match="socket_timeout_s"):
+        VLMMonitor(cfg, socket_timeout_s=1.0)
+    assert VLMMonitor(cfg).socket_timeout_s > cfg.timeout_s
+
+
+# ---------------------------------------------------------------------------- simulated time
+def _simulated(
+    server, mode: str, now: list[float], latency_s: float, timeout_s: float = 0.5, **kw
+) -> VLMMonitor:
+    """A monitor on the injected clock ``now[0]`` whose answers take ``latency_s`` of it."""
+    url = f"http://127.0.0.1:{server.server_address[1]}/{mode}/v1"
+    cfg = VLMMonitorConfig(base_url=url, timeout_s=timeout_s, api_key_env="RA_TEST_NO_KEY")
+    return VLMMonitor(cfg, clock=lambda: now[0], simulated_latency_s=latency_s, **kw)
+
+
+def test_simulated_time_holds_an_early_answer_until_it_is_due(server: ThreadingHTTPServer) -> None:
+    now = [10.0]
+    monitor = _simulated(server, "safe", now, latency_s=0.1)
+    assert monitor.submit(_frames(10.0))
+    time.sleep(0.3)  # the HTTP answer is in long before the simulated clock reaches its due time
+    now[0] = 10.05
+    assert monitor.poll() is None and monitor.busy
+    now[0] = 10.1
+    a = monitor.poll()
+    assert a is not None and (a.label, a.reason, a.observed_at_s) == (Label.SAFE, "model answer", 10.0)
+    assert a.latency_s == pytest.approx(0.1)  # the modelled latency, not the physical one
+    assert monitor.poll() is None and not monitor.busy
+
+
+def test_simulated_time_waits_for_an_answer_that_is_due_but_not_in(server: ThreadingHTTPServer) -> None:
+    now = [0.0]
+    monitor = _simulated(server, "slow", now, latency_s=0.1, socket_timeout_s=5.0)
+    monitor.submit(_frames(0.0))
+    now[0] = 0.1  # due on the simulated clock at once; the server takes 1 s of wall clock
+    a = monitor.poll()  # blocks for it
+    assert a is not None and (a.label, a.reason) == (Label.SAFE, "model answer")
+    assert a.latency_s == pytest.approx(0.1)
+
+
+def test_simulated_wait_is_bounded_by_the_socket_and_is_a_timeout(server: ThreadingHTTPServer) -> None:
+    now = [0.0]
+    monitor = _simulated(server, "slow", now, latency_s=0.1, timeout_s=0.2, socket_timeout_s=0.3)
+    monitor.submit(_frames(0.0))
+    now[0] = 0.1
+    start = time.monotonic()
+    a = monitor.poll()
+    assert a is not None and a.label is Label.RISK and a.reason.startswith("timeout")
+    assert a.latency_s == pytest.approx(0.1) and time.monotonic() - start < SLOW_S
+    time.sleep(SLOW_S)  # the server's late "safe" never surfaces
+    assert monitor.poll() is None
+
+
+def test_simulated_latency_past_the_timeout_holds_the_slot_until_it_ends(server: ThreadingHTTPServer) -> None:
+    now = [0.0]
+    monitor = _simulated(server, "safe", now, latency_s=0.8, timeout_s=0.5)
+    monitor.submit(_frames(0.0))
+    time.sleep(0.2)  # the HTTP answer is in; modelled, it is 0.8 s away all the same
+    now[0] = 0.49
+    assert monitor.poll() is None
+    now[0] = 0.5
+    a = monitor.poll()
+    assert a is not None and a.label is Label.RISK and a.reason.startswith("timeout") and a.latency_s == 0.5
+    now[0] = 0.7
+    assert monitor.busy and not monitor.submit(_frames(0.7))  # the modelled request still runs
+    now[0] = 0.8
+    assert not monitor.busy and monitor.submit(_frames(0.8))
+
+
+def test_a_simulated_time_monitor_is_polled_not_assessed() -> None:
+    monitor = VLMMonitor(VLMMonitorConfig(api_key_env="RA_TEST_NO_KEY"), simulated_latency_s=0.1)
+    with pytest.raises(InvalidConfigError, match="simulated_latency_s"):
+        monitor.assess(_frames(), None)
+
+
 @pytest.mark.parametrize(
     "content",
     [

@@ -9,7 +9,8 @@ is tolerated; any other field makes it malformed).
 
 Fail-safe rules — the backend never produces "safe" unless the model said so clearly:
 
-* no answer within ``timeout_s`` of submission ⇒ risk (reason "timeout"); a late answer is dropped;
+* no answer within ``timeout_s`` of submission ⇒ risk (reason "timeout"); a late answer is dropped,
+  and so is a socket that gave up (also "timeout": the socket's bound is longer than the deadline);
 * HTTP error, connection error, malformed JSON, missing or unknown fields ⇒ risk, with the reason;
 * "safe" with confidence below ``min_safe_confidence`` ⇒ risk.
 
@@ -17,6 +18,12 @@ Concurrency: one request in flight at a time, run in a daemon thread. :meth:`VLM
 non-blocking (returns False while busy); :meth:`VLMMonitor.poll` returns the finished assessment
 once, or the timeout risk once the deadline has passed. :meth:`VLMMonitor.assess` is the blocking
 form of the common interface (submit, then wait at most ``timeout_s``).
+
+When an answer is handed to the loop follows :class:`~.answer_schedule.AnswerSchedule`: in real time
+(the default, the robot) when it arrives; in simulated time (``simulated_latency_s`` = L, the
+simulator's clock) at the first poll L after submission, on the simulator's clock — the poll then
+blocks until the HTTP answer is physically in, for at most ``socket_timeout_s`` wall seconds since
+submission (longer: a timeout risk) — so an answer costs the loop the ticks of L whatever the load.
 """
 
 from __future__ import annotations
@@ -28,7 +35,7 @@ import time
 import urllib.error
 import urllib.request
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from roboassist_vla.safety.config import VLMMonitorConfig
 from roboassist_vla.safety.exceptions import InvalidConfigError, InvalidSignalError, MonitorBusyError
@@ -39,6 +46,7 @@ from roboassist_vla.safety.interaction_monitor import (
     InteractionState,
     Label,
 )
+from roboassist_vla.safety.monitors.answer_schedule import AnswerSchedule, Release
 from roboassist_vla.safety.monitors.image_encoding import png_data_url
 from roboassist_vla.safety.monitors.vlm_prompt import parse_answer, request_body
 
@@ -46,18 +54,26 @@ from roboassist_vla.safety.monitors.vlm_prompt import parse_answer, request_body
 @dataclass
 class _Request:
     observed_at_s: float
-    submitted_at: float
+    submitted_at: float  # s, the monitor's clock
+    submitted_wall: float  # s, time.monotonic(): the wall-clock bound of a simulated-time wait
     done: threading.Event = field(default_factory=threading.Event)
-    result: Assessment | None = None
+    result: Assessment | None = None  # set before ``done``
+
+
+def _socket_timed_out(exc: OSError) -> bool:
+    # urllib raises TimeoutError from a read and wraps one in URLError from the connect.
+    return isinstance(exc, TimeoutError) or isinstance(getattr(exc, "reason", None), TimeoutError)
 
 
 class VLMMonitor(InteractionMonitor):
     """Asynchronous VLM judge; ``clock`` (s, monotonic) times latency and the timeout.
 
-    ``socket_timeout_s`` bounds each HTTP request in wall-clock seconds (default ``timeout_s``). With
-    a simulated ``clock`` (the sim loop's, which may run slower than real time) raise it, so that
-    the socket does not give up before the simulated timeout is due; a timed-out request is a risk
-    either way.
+    ``simulated_latency_s`` (s; None, the default: real time) is the answer time modelled in
+    simulated time (module docstring); pass the simulator's ``clock`` with it. ``socket_timeout_s``
+    bounds each HTTP request in wall-clock seconds, strictly longer than ``timeout_s`` (default
+    2·``timeout_s``): the monitor's deadline, not the socket, decides a timeout. With a simulated
+    ``clock`` (a sim loop that may run slower than real time) raise it; a timed-out request is a
+    risk either way.
     """
 
     name = "vlm"
@@ -67,16 +83,23 @@ class VLMMonitor(InteractionMonitor):
         cfg: VLMMonitorConfig | None = None,
         clock: Callable[[], float] = time.monotonic,
         socket_timeout_s: float | None = None,
+        simulated_latency_s: float | None = None,
     ) -> None:
         self.cfg = cfg or VLMMonitorConfig()
         self._clock = clock
-        self.socket_timeout_s = self.cfg.timeout_s if socket_timeout_s is None else socket_timeout_s
-        if not self.socket_timeout_s > 0.0:
-            raise InvalidConfigError("VLMMonitor", "socket_timeout_s", self.socket_timeout_s, "> 0 s")
+        self.schedule = AnswerSchedule(self.cfg.timeout_s, simulated_latency_s)
+        self.socket_timeout_s = 2.0 * self.cfg.timeout_s if socket_timeout_s is None else socket_timeout_s
+        if not self.socket_timeout_s > self.cfg.timeout_s:
+            raise InvalidConfigError(
+                "VLMMonitor",
+                "socket_timeout_s",
+                self.socket_timeout_s,
+                f"> timeout_s = {self.cfg.timeout_s} s",
+            )
         self._api_key = os.environ.get(self.cfg.api_key_env, "")
         self._lock = threading.Lock()
-        self._inflight: _Request | None = None
-        self._worker: threading.Thread | None = None
+        self._inflight: _Request | None = None  # its answer is still owed to the loop
+        self._abandoned: _Request | None = None  # timed out; may still hold the request slot
 
     # -- request ---------------------------------------------------------------------------------
 
@@ -108,6 +131,10 @@ class VLMMonitor(InteractionMonitor):
         except (KeyError, IndexError, TypeError, ValueError) as exc:
             return self._risk(req, f"malformed answer: {exc}", self._elapsed(req))
         except OSError as exc:  # connection refused, socket timeout, URLError
+            if _socket_timed_out(exc):
+                return self._risk(
+                    req, f"timeout: the socket gave up after {self.socket_timeout_s} s", self._elapsed(req)
+                )
             return self._risk(req, f"request failed: {exc}", self._elapsed(req))
         latency = self._elapsed(req)
         if label is Label.SAFE and confidence < self.cfg.min_safe_confidence:
@@ -127,13 +154,30 @@ class VLMMonitor(InteractionMonitor):
 
     # -- asynchronous interface ------------------------------------------------------------------
 
+    def _wall_left(self, req: _Request) -> float:
+        return max(0.0, self.socket_timeout_s - (time.monotonic() - req.submitted_wall))
+
+    def _timeout(self, req: _Request, waited_s: float) -> Assessment:
+        return self._risk(req, f"timeout: no answer in {self.cfg.timeout_s} s", waited_s)
+
     def _busy_locked(self) -> bool:
-        # At most one worker thread: an abandoned request still blocks until its socket times out.
-        return self._inflight is not None or (self._worker is not None and self._worker.is_alive())
+        if self._inflight is not None:
+            return True
+        old = self._abandoned
+        if old is None:
+            return False
+        if not self.schedule.slot_free(self._elapsed(old), old.done.is_set()):
+            return True
+        # At most one worker thread: in simulated time the modelled request has ended, so wait for
+        # its worker (its answer is dropped) rather than let the next submission depend on the load.
+        if not old.done.wait(self._wall_left(old)):
+            return True
+        self._abandoned = None
+        return False
 
     @property
     def busy(self) -> bool:
-        """True while a request is in flight, or an abandoned (timed-out) one has not finished yet."""
+        """True while a request is in flight, or an abandoned (timed-out) one still holds the slot."""
         with self._lock:
             return self._busy_locked()
 
@@ -145,12 +189,10 @@ class VLMMonitor(InteractionMonitor):
                 return None
             # The renderer may reuse its buffers: the worker judges the frames as they were now.
             snapshot = Frames(frames.timestamp_s, {k: v.copy() for k, v in frames.images.items()})
-            req = _Request(frames.timestamp_s, self._clock())
+            req = _Request(frames.timestamp_s, self._clock(), time.monotonic())
             self._inflight = req
-            self._worker = threading.Thread(
-                target=self._run, args=(req, snapshot), name="vlm-monitor", daemon=True
-            )
-            self._worker.start()
+            worker = threading.Thread(target=self._run, args=(req, snapshot), name="vlm-monitor", daemon=True)
+            worker.start()
         return req
 
     def submit(self, frames: Frames) -> bool:
@@ -158,24 +200,38 @@ class VLMMonitor(InteractionMonitor):
         return self._start(frames) is not None
 
     def poll(self) -> Assessment | None:
-        """The finished assessment (once), the timeout risk (once), or None while still waiting."""
+        """The finished assessment (once), the timeout risk (once), or None while still waiting; in
+        simulated time it blocks for an answer that is due but not in yet (module docstring)."""
         with self._lock:
             req = self._inflight
             if req is None:
                 return None
-            if req.done.is_set():
-                self._inflight = None
-                return req.result
             waited = self._elapsed(req)
-            if waited >= self.cfg.timeout_s:
-                self._inflight = None  # the worker's late result is never read
-                return self._risk(req, f"timeout: no answer in {self.cfg.timeout_s} s", waited)
-            return None
+            answered = req.result.latency_s if req.done.is_set() and req.result is not None else None
+            release = self.schedule.release(waited, answered)
+            if release is Release.WAIT:
+                return None
+            self._inflight = None
+            if release is Release.TIMEOUT:
+                self._abandoned = req  # the worker's late result is never read
+                return self._timeout(req, waited)
+        if not req.done.wait(self._wall_left(req)):  # only in simulated time can it be not in yet
+            with self._lock:
+                self._abandoned = req
+            return self._risk(req, f"timeout: no answer in {self.socket_timeout_s} s of wall clock", waited)
+        assert req.result is not None, "the worker sets its result before done"
+        # In simulated time the answer took the modelled latency, whenever it physically arrived.
+        return replace(req.result, latency_s=waited) if self.schedule.simulated else req.result
 
     # -- common interface ------------------------------------------------------------------------
 
     def assess(self, frames: Frames | None, state: InteractionState | None) -> Assessment:
-        """Blocking: submit ``frames`` and wait at most ``timeout_s`` for the answer."""
+        """Blocking: submit ``frames`` and wait at most ``timeout_s`` for the answer (real time only:
+        a simulated clock does not advance while the loop blocks, so that monitor is polled)."""
+        if self.schedule.simulated:
+            raise InvalidConfigError(
+                "VLMMonitor", "simulated_latency_s", self.schedule.latency_s, "None for the blocking assess()"
+            )
         if frames is None:
             raise InvalidSignalError("frames", "the VLM backend judges camera frames; got None")
         req = self._start(frames)
@@ -186,6 +242,6 @@ class VLMMonitor(InteractionMonitor):
         if result is None:
             # Event wait and clock may disagree by µs at the deadline: the answer is late, a timeout.
             with self._lock:
-                self._inflight = None
-            result = self._risk(req, f"timeout: no answer in {self.cfg.timeout_s} s", self._elapsed(req))
+                self._inflight, self._abandoned = None, req
+            result = self._timeout(req, self._elapsed(req))
         return result
