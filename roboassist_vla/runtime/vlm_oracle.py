@@ -10,11 +10,20 @@ request arrived — so the loop sees a perfect judge whose only imperfection is 
 measured. Images it was never told about are answered "risk" (a VLM that cannot tell must not say
 "safe").
 
-``clock`` says whose seconds the delay counts. On the robot it is the wall clock. In simulation pass
-the simulator's clock (``lambda: env.time``, and the same clock to the
-:class:`~roboassist_vla.safety.monitors.VLMMonitor`, whose timeout then counts simulated seconds
-too): the answer then costs the control loop the ticks a remote model of that latency would cost a
-robot running in real time, however fast or slow this machine steps the simulation.
+``clock`` says whose seconds the delay counts. In simulation there are two ways to model a remote
+model's latency L:
+
+* deterministic (the tests): the server on the wall clock (the default; ``delay_s`` 0 or a few ms)
+  and the latency modelled by the client on the simulator's clock,
+  ``VLMMonitor(clock=lambda: env.time, simulated_latency_s=L)``: each answer reaches the loop at the
+  first tick L after its frames, the loop waiting for the HTTP reply if it is not in yet, so it costs
+  the ticks of L however fast or slow this machine steps the simulation. Never pair that monitor with
+  a server on the simulator's clock: the loop would wait at the due tick for a reply that waits for
+  the simulation to advance (until the monitor's wall-clock bound, a timeout risk);
+* the server on the simulator's clock (``lambda: env.time``, ``delay_s`` = L) with a real-time
+  monitor on the same clock (``eval.safety_trials``, the handover episode's cascade): the delay counts
+  from the request's arrival and the reply still travels in wall time, so an answer costs the loop L
+  plus whatever ticks the machine steps meanwhile (0 or 1 on an idle machine, more under load).
 
 Every request is kept in :attr:`OracleVLMServer.requests` (arrival wall time, label, known or not).
 """

@@ -2,11 +2,13 @@
 
 The server (``runtime.vlm_oracle``: stdlib threaded ``http.server`` speaking OpenAI chat-completions)
 stands in for the remote VLM only: it answers the geometric ground truth of exactly the frames it is
-sent, after a set delay. Server delay and VLM timeout count simulated seconds (the env clock), so the
-ticks an answer costs do not depend on how loaded this machine is — and since the server waits for
-the simulation to advance, a control loop that blocked on a request would deadlock: every trial that
-finishes shows that the loop kept ticking while its requests were in flight.
+sent. The VLM's latency and timeout count simulated seconds (the env clock): the monitor's
+simulated-time mode hands an answer to the loop at the first tick ``delay`` after its frames, waiting
+for the HTTP reply if it is not in yet, so the ticks an answer costs do not depend on how loaded this
+machine is. Between submission and answer the loop keeps ticking (the lags below).
 """
+
+import math
 
 import pytest
 
@@ -30,17 +32,21 @@ def frames(env):
     source.close()
 
 
-def _trial(env, frames, delay_s: float, timeout_s: float, max_age_s: float = 0.5, cascade=False, **trial):
+def _trial(
+    env, frames, delay_s: float, timeout_s: float, max_age_s: float = 0.5, cascade=False, wall_s=0.0, **trial
+):
+    """``delay_s``: the VLM latency modelled in simulated time; ``wall_s``: the server's own (wall) delay."""
+
     def clock() -> float:
         return env.time
 
-    with OracleVLMServer(delay_s, clock) as server:
+    with OracleVLMServer(wall_s) as server:  # on the wall clock: the latency is the monitor's
         cfg = SafetyConfig(handover=HandoverConfig(max_assessment_age_s=max_age_s))
         vlm_cfg = VLMMonitorConfig(
             base_url=server.base_url, model="oracle", timeout_s=timeout_s, api_key_env="RA_TEST_NO_KEY"
         )
         # The socket's wall-clock bound must outlast the simulated timeout on a slow machine.
-        vlm = VLMMonitor(vlm_cfg, clock=clock, socket_timeout_s=600.0)
+        vlm = VLMMonitor(vlm_cfg, clock=clock, socket_timeout_s=600.0, simulated_latency_s=delay_s)
         truth = server.labelling(GeometricMonitor(cfg.geometric))
         monitor = CascadeMonitor(GeometricMonitor(cfg.geometric), vlm) if cascade else vlm
         sup = SupervisedEnv(env, cfg, monitor=monitor, frames=frames.capture, reference=truth)
@@ -56,8 +62,9 @@ def _modes(record):
 def test_vlm_answers_arrive_asynchronously_and_the_dart_is_avoided_then_resumed(env, frames):
     # 0.05 s = 2.4 ticks of 20.8 ms: frames are sampled every ~3 ticks, so the dart (a risk for ~5
     # ticks) is always seen; slower servers can miss it entirely (bench/safety_sim.py --only-vlm).
+    # The server itself takes 20 ms of wall clock: where the sim outruns it, the loop waits at the due tick.
     delay = 0.05
-    record, requests = _trial(env, frames, delay_s=delay, timeout_s=0.5)
+    record, requests = _trial(env, frames, delay_s=delay, timeout_s=0.5, wall_s=0.02)
     dt, ticks = record.dt_s, record.ticks
     answered = [t for t in ticks if t.assessment is not None]
     assert requests and all(r.known for r in requests)  # the server judged exactly the submitted frames
@@ -65,9 +72,11 @@ def test_vlm_answers_arrive_asynchronously_and_the_dart_is_avoided_then_resumed(
     # still be on its way when the trial ends.
     submitted = sum(t.submitted for t in ticks)
     assert len(answered) <= len(requests) <= submitted <= len(answered) + 1
-    # Each answer reaches the loop at least the server's delay after the frames it judged.
+    # Each answer reaches the loop at least the server's delay after the frames it judged: at the
+    # first tick that far on, never later, whatever the load.
     lags = [record.tick_of(t) - round(t.assessment.observed_at_s / dt) for t in answered]
     assert min(lags) >= int(delay / dt)
+    assert set(lags) == {math.ceil(delay / dt)}
     assert all(t.assessment.reason == "model answer" for t in answered)
     # The nominal approach ran before the dart: three fresh safe answers resumed it.
     modes = _modes(record)
