@@ -98,7 +98,9 @@ def test_metrics_cover_the_update() -> None:
     assert updated
     for r in updated:
         assert r.post_update_calls >= 1 and r.post_update_tokens > 0
-        assert r.update_latency_s is not None and 0 < r.update_latency_s < 0.05
+        # Measured in wall seconds around the replanning only (a few ms; bench/planner.py reports it):
+        # the bound catches a wrong unit or a wrong span, not speed (0.05 s failed under load).
+        assert r.update_latency_s is not None and 0 < r.update_latency_s < 1.0
         assert r.update_latency_model_s is not None and r.update_latency_model_s > 0
         pre = sum(c.tokens for c in r.planning_calls if c.time < r.update_time)
         assert r.post_update_tokens + pre == sum(c.tokens for c in r.planning_calls)

@@ -47,8 +47,8 @@ class SkillContext:
         row: each object's nominal place along the sterile table's near edge (m from its middle).
         standby: the standby pose (``retreat``'s goal).
         seed: seeds each policy's episode draws (with a per-invocation counter).
-        on_handover: called with the object class when a handover's arm motion starts (the simulated
-            surgeon turns to receive it).
+        on_handover: called with the object class when a handover skill starts, as its base steps in
+            toward the surgeon (the simulated surgeon turns and holds out a hand to receive it).
         carrying: the object a grasp skill left in the carry posture (navigation then walks with the
             carrying limits), until the next manipulation skill starts.
     """

@@ -138,6 +138,11 @@ class ManipulationSkill(Skill):
         else:
             back = WALKING_HANDOVER_BACK_M if env.base == "walking" else 0.0
             station = handover_station(env.surgeon, back)
+            # The surgeon sees the robot coming with the object and holds out a hand while the base
+            # steps in: the expert then moves in at once (from the arm's start the offer took ~2.6 s
+            # of the handover, the surgeon's turn and reach plus the 0.2 s a still palm needs).
+            if self.ctx.on_handover is not None:
+                self.ctx.on_handover(self.obj)
         self.station = station
         # Whatever the hand held is let go of (place, handover) or not yet held (a new grasp) from here.
         self.ctx.carrying = None
@@ -244,8 +249,6 @@ class ManipulationSkill(Skill):
                 self.slew.start(self._last)
                 self.policy = make_policy(ctx.source, self.kind, self.obj, self.view)
                 self.policy.reset(ctx.next_seed())
-                if self.kind == "handover" and ctx.on_handover is not None:
-                    ctx.on_handover(self.obj)
             assert self.view is not None
             started = time.perf_counter()
             raw = self.policy.act(self.view.observation(obs), info)
