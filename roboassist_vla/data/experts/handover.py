@@ -24,7 +24,9 @@ Phases (on :class:`~roboassist_vla.data.experts.held_object.HeldObjectExpert`):
    open palm to just above the surgeon's palm.
 5. ``release``: the grasp opens, or the palm tips the object onto the surgeon's palm; only while the
    palm is offered (the opening, or the tip, holds where it is otherwise).
-6. ``retract``: the hand backs off the object, up and back out along the corridor (a tipped palm as it
+6. ``lay`` (only an object of :data:`LAID_CLASSES`, on the open palm): the tipped palm first moves out
+   sideways, away from the tip, at its height (see below).
+7. ``retract``: the hand backs off the object, up and back out along the corridor (a tipped palm as it
    is); then ``done``.
 
 Going back: a palm withdrawn during ``over`` or ``present`` sends the expert back to ``wait`` (the
@@ -40,6 +42,14 @@ that it lies across the surgeon's palm (its axis along the hand's width, the rob
 over it), as a nurse hands a bottle; lying, it rolls against the curled fingertips on the palm and
 stays there. (Measured before the surgeon's forearm was shortened to end at the wrist: upright, the
 66-70 mm base bridged the ~45 mm flat between the forearm's end and the fingertips and tipped over.)
+
+A palm-start class as wide as the surgeon's palm (:data:`LAID_CLASSES`, the 10 cm gauze on the 9 cm
+palm) is not thrown by the tip: its lower edge lands on the surgeon's palm first and it stands there on
+that edge, leaning on the tipped robot palm. It is therefore aimed at the palm's centre (no
+:attr:`HandoverExpert.PALM_THROW`), so that edge lands near the palm's far side, and ``lay`` moves the
+palm out from under its lean, so it lies back flat across the palm about that edge. Retracting straight
+up instead, the palm's friction dragged it upright (or past upright) and it fell sideways off the
+palm, over whichever long edge it went.
 
 Targets come from privileged state: the zone (``env.zone``), the surgeon's live palm site and the
 object's pose. Lengths in metres.
@@ -63,13 +73,15 @@ if TYPE_CHECKING:
 # expert otherwise unchanged, the cup was delivered in 42/50 seeded episodes (41/50 still held after the
 # retract), the bottle in 2/4 (with the forearm that reached over the palm; not re-measured since).
 LYING_CLASSES: tuple[str, ...] = ("bottle", "blue_capped_cup")
+# Palm-start classes laid on the surgeon's palm on an edge and then laid back flat (see the module doc).
+LAID_CLASSES: tuple[str, ...] = ("gauze",)
 
 
 class HandoverExpert(HeldObjectExpert):
     """Scripted handover of ``env.held`` in a :class:`HandoverEnv`: ``Expert(env)``, ``reset(seed)``,
     ``act(obs, info)``, ``done``."""
 
-    phases = ("approach", "wait", "over", "present", "release", "retract")
+    phases = ("approach", "wait", "over", "present", "release", "lay", "retract")
     # Phases whose goal follows the live palm: re-aimed every control step.
     TRACKING = ("approach", "wait", "over", "present")
     # The standoff while waiting: how far short of the palm along the corridor (m) and how high above
@@ -92,6 +104,9 @@ class HandoverExpert(HeldObjectExpert):
     # that much to the other side of the surgeon's palm centre, m.
     PALM_THROW = 0.035
     BACK_OUT = 0.1  # m back along the corridor while retracting
+    # m the tipped palm moves out sideways in ``lay``: past the reach of the laid object's far edge as it
+    # lies back (the gauze's 10 cm width from the edge it stands on; 3 cm pushed it over the edge).
+    LAY_OUT = 0.08
     # A lying cylinder of the bottle's or cup's radius (33-39 mm) rests on the surgeon's palm against the
     # fingertips' lip with its axis 10-13 mm from the palm centre toward the fingertips (the robot), m (on
     # the palm it may lie from there to 28-31 mm toward the wrist, where it meets the forearm's end).
@@ -163,6 +178,15 @@ class HandoverExpert(HeldObjectExpert):
         return self.surgeon_palm(live=True) + self.toward_robot() * short
 
     @property
+    def laid(self) -> bool:
+        """This episode lays the object on the surgeon's palm on its edge and then flat (module doc)."""
+        return not self.grasped and self.env.held in LAID_CLASSES
+
+    def _tip_sign(self) -> float:
+        """+1 where the tip rolls the palm toward robot-frame +y (the right hand's midline), else -1."""
+        return 1.0 if self.side == "right" else -1.0
+
+    @property
     def lying(self) -> bool:
         """This episode hands the object lying across the surgeon's palm."""
         return self.grasped and self.env.held in LYING_CLASSES
@@ -196,10 +220,12 @@ class HandoverExpert(HeldObjectExpert):
         point = palm + np.array([0.0, 0.0, radius + height]) + self.toward_robot() * self.CRADLE_SHIFT
         return mink.SE3.from_rotation_and_translation(rotation, point - com + self._noise)
 
-    def _object_point(self, palm: np.ndarray, height: float) -> np.ndarray:
+    def _object_point(self, palm: np.ndarray, height: float, thrown: bool = True) -> np.ndarray:
+        """The object's origin ``height`` (m, its underside) above ``palm`` (robot frame); an object on
+        the open palm aimed :attr:`PALM_THROW` against the tip unless not ``thrown``."""
         rest = self.env.scene.objects[self.env.held].cls.rest_height
         point = palm + np.array([0.0, 0.0, rest + height]) + self._noise
-        if not self.grasped:
+        if not self.grasped and thrown:
             point[1] -= self.PALM_THROW if self.side == "right" else -self.PALM_THROW
         return point
 
@@ -224,12 +250,15 @@ class HandoverExpert(HeldObjectExpert):
             wait = self.standoff_palm() + self.toward_robot() * self.WAIT_DISTANCE
             self.move_object_to(info, self._rise_first(info, self._object_point(wait, self.WAIT_CLEARANCE)))
         elif self.phase == "over":
-            self.move_object_to(info, self._object_point(self.receiving_point(), self.OVER_CLEARANCE))
+            point = self._object_point(self.receiving_point(), self.OVER_CLEARANCE, thrown=not self.laid)
+            self.move_object_to(info, point)
         elif self.phase == "present":
-            height = self.PRESENT_HEIGHT["grasp" if self.grasped else "palm"]
-            self.move_object_to(info, self._object_point(self.receiving_point(), height))
+            self.move_object_to(info, self.present_point(info))
         elif self.phase == "release":
             self.begin_release()
+        elif self.phase == "lay":  # sideways only: the palm's face leaves the object's lean at once
+            out = np.array([0.0, -self._tip_sign() * self.LAY_OUT, 0.0])
+            self._aim_palm(self.palm().translation() + out, self.palm().rotation())
         elif self.phase == "retract":
             away = self.retract_shift(info)
             if self.lying:  # the palm is over the object: straight up off it
@@ -294,12 +323,18 @@ class HandoverExpert(HeldObjectExpert):
             palm = self.surgeon_palm(live=True)
             return self._lying_pose(info, palm, self.LYING_PRESENT_HEIGHT).translation()
         height = self.PRESENT_HEIGHT["grasp" if self.grasped else "palm"]
-        return self._object_point(self.receiving_point(), height)
+        return self._object_point(self.receiving_point(), height, thrown=not self.laid)
 
     def off_palm(self, info: dict[str, Any]) -> bool:
         """The object is more than :attr:`REAPPROACH_OFFSET` (horizontally) off its present point."""
         gap = self.object_pose(info).translation() - self.present_point(info)
         return float(np.linalg.norm(gap[:2])) > self.REAPPROACH_OFFSET
+
+    def advance(self) -> None:
+        """The next phase; ``lay`` only for a :attr:`laid` object."""
+        super().advance()
+        if self.phase == "lay" and not self.laid:
+            super().advance()
 
     def _enter(self, phase: str) -> None:
         """Go (back) to ``phase``: its goal is set afresh, its step count starts again."""
