@@ -45,11 +45,11 @@ stays there. (Measured before the surgeon's forearm was shortened to end at the 
 
 A palm-start class as wide as the surgeon's palm (:data:`LAID_CLASSES`, the 10 cm gauze on the 9 cm
 palm) is not thrown by the tip: its lower edge lands on the surgeon's palm first and it stands there on
-that edge, leaning on the tipped robot palm. It is therefore aimed at the palm's centre (no
-:attr:`HandoverExpert.PALM_THROW`), so that edge lands near the palm's far side, and ``lay`` moves the
-palm out from under its lean, so it lies back flat across the palm about that edge. Retracting straight
-up instead, the palm's friction dragged it upright (or past upright) and it fell sideways off the
-palm, over whichever long edge it went.
+that edge, leaning on the tipped robot palm. It is therefore aimed near the palm's centre
+(:attr:`HandoverExpert.LAID_THROW` instead of :attr:`HandoverExpert.PALM_THROW`), so that edge lands
+near the palm's far side, and ``lay`` moves the palm out from under its lean, so it lies back flat
+across the palm about that edge. Retracting straight up instead, the palm's friction dragged it upright
+(or past upright) and it fell sideways off the palm, over whichever side edge it went.
 
 Targets come from privileged state: the zone (``env.zone``), the surgeon's live palm site and the
 object's pose. Lengths in metres.
@@ -103,10 +103,19 @@ class HandoverExpert(HeldObjectExpert):
     # A tipped palm throws the object a few cm toward the robot's midline (+y for the right hand): aim
     # that much to the other side of the surgeon's palm centre, m.
     PALM_THROW = 0.035
+    # A laid object (module doc) is aimed this far against the tip from the palm centre, m: the edge it
+    # stands on must land on the palm and lie back over it. Gauze, seeds 0-49, still held after the
+    # retract: 43/50 at 0 (its edge came down past the palm's far side), 45/50 at 7 mm, 41/50 at 12 mm
+    # (it lay back past the near side).
+    LAID_THROW = 0.007
     BACK_OUT = 0.1  # m back along the corridor while retracting
-    # m the tipped palm moves out sideways in ``lay``: past the reach of the laid object's far edge as it
-    # lies back (the gauze's 10 cm width from the edge it stands on; 3 cm pushed it over the edge).
+    # m the tipped palm moves out sideways in ``lay``, about the reach of the laid object's far side as it
+    # lies back (the gauze is 10 cm wide; measured, 8 and 11 cm gave the same outcomes).
     LAY_OUT = 0.08
+    # ``lay``'s time limit (control steps): the 8 cm take 8-12 steps at the seeded speeds and the object
+    # lies flat within ~10 steps; the arm's goal out there is often out of its reach (waiting out the
+    # common limit then cost 2 s).
+    LAY_STEPS = 20
     # A lying cylinder of the bottle's or cup's radius (33-39 mm) rests on the surgeon's palm against the
     # fingertips' lip with its axis 10-13 mm from the palm centre toward the fingertips (the robot), m (on
     # the palm it may lie from there to 28-31 mm toward the wrist, where it meets the forearm's end).
@@ -220,14 +229,20 @@ class HandoverExpert(HeldObjectExpert):
         point = palm + np.array([0.0, 0.0, radius + height]) + self.toward_robot() * self.CRADLE_SHIFT
         return mink.SE3.from_rotation_and_translation(rotation, point - com + self._noise)
 
-    def _object_point(self, palm: np.ndarray, height: float, thrown: bool = True) -> np.ndarray:
+    def _object_point(self, palm: np.ndarray, height: float, throw: float | None = None) -> np.ndarray:
         """The object's origin ``height`` (m, its underside) above ``palm`` (robot frame); an object on
-        the open palm aimed :attr:`PALM_THROW` against the tip unless not ``thrown``."""
+        the open palm aimed ``throw`` (m, default :attr:`PALM_THROW`) against the tip."""
         rest = self.env.scene.objects[self.env.held].cls.rest_height
         point = palm + np.array([0.0, 0.0, rest + height]) + self._noise
-        if not self.grasped and thrown:
-            point[1] -= self.PALM_THROW if self.side == "right" else -self.PALM_THROW
+        if not self.grasped:
+            point[1] -= self._tip_sign() * (self.PALM_THROW if throw is None else throw)
         return point
+
+    def _release_point(self, height: float) -> np.ndarray:
+        """The object's origin ``height`` (m, its underside) above the live receiving point, aimed as
+        released: a :attr:`laid` object :attr:`LAID_THROW` against the tip."""
+        throw = self.LAID_THROW if self.laid else None
+        return self._object_point(self.receiving_point(), height, throw)
 
     def surgeon_touches(self) -> bool:
         """The surgeon's hand touches the held object (privileged contact state)."""
@@ -250,8 +265,7 @@ class HandoverExpert(HeldObjectExpert):
             wait = self.standoff_palm() + self.toward_robot() * self.WAIT_DISTANCE
             self.move_object_to(info, self._rise_first(info, self._object_point(wait, self.WAIT_CLEARANCE)))
         elif self.phase == "over":
-            point = self._object_point(self.receiving_point(), self.OVER_CLEARANCE, thrown=not self.laid)
-            self.move_object_to(info, point)
+            self.move_object_to(info, self._release_point(self.OVER_CLEARANCE))
         elif self.phase == "present":
             self.move_object_to(info, self.present_point(info))
         elif self.phase == "release":
@@ -306,6 +320,8 @@ class HandoverExpert(HeldObjectExpert):
         n = self.steps_in_phase
         if not self.grasped and self.phase in ("over", "present") and self._stalled():
             return True  # the palm-up arm is at its reach: waiting longer only costs episode time
+        if self.phase == "lay" and n >= self.LAY_STEPS:
+            return True
         if self.holding_back:
             return False
         if self.phase == "approach" and not reached:
@@ -323,7 +339,7 @@ class HandoverExpert(HeldObjectExpert):
             palm = self.surgeon_palm(live=True)
             return self._lying_pose(info, palm, self.LYING_PRESENT_HEIGHT).translation()
         height = self.PRESENT_HEIGHT["grasp" if self.grasped else "palm"]
-        return self._object_point(self.receiving_point(), height, thrown=not self.laid)
+        return self._release_point(height)
 
     def off_palm(self, info: dict[str, Any]) -> bool:
         """The object is more than :attr:`REAPPROACH_OFFSET` (horizontally) off its present point."""
