@@ -41,8 +41,8 @@ from roboassist_vla.planner.observations import Dispatch, ExecutorCommand, Inter
 from roboassist_vla.planner.residual_replanner import regenerate, suffix_start
 from roboassist_vla.planner.robot_task import RobotTask, TaskRole, TaskStatus
 from roboassist_vla.planner.skills import SkillLibrary, default_skill_library
-from roboassist_vla.planner.workflow_knowledge import Procedure
 from roboassist_vla.planner.vocabulary import HANDS, grasp_skill
+from roboassist_vla.planner.workflow_knowledge import Procedure
 from roboassist_vla.planner.world_state import WorldState
 
 

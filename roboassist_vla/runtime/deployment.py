@@ -52,6 +52,7 @@ from roboassist_vla.runtime.skills.context import SkillContext
 from roboassist_vla.runtime.skills.manipulate import ManipulationSkill
 from roboassist_vla.runtime.work_stations import instrument_row, row_positions
 from roboassist_vla.safety.arbiter import Layer
+from roboassist_vla.sim.physics import enable_noslip
 from roboassist_vla.sim.robot import RIGHT_ARM_JOINTS
 from roboassist_vla.sim.scene.operating_room import OperatingRoomConfig
 
@@ -137,6 +138,7 @@ class Deployment:
             procedure=cfg.procedure, base=cfg.base, obs_type="state", arms="both", on_table=self.objects,
             spawn=instrument_row(sterile, self.objects),
         )  # fmt: skip
+        enable_noslip(self.env.model)  # held objects do not creep out of the hand on the walk
         l2 = None
         if cfg.l2:
             monitor, frames = make_monitor(cfg.monitor, cfg.safety, self.env.model, lambda: self.env.time)

@@ -93,7 +93,7 @@ def grasp_heading(obj: str, object_yaw: float, facing: float) -> float:
     low, high = GRASP_TURN_RANGE
     for turn in sorted(np.arange(low, high + 1e-9, math.radians(5.0)), key=abs):
         heading = facing + float(turn)
-        if all(chosen(heading + m) is want for m in (-GRASP_TURN_MARGIN, 0.0, GRASP_TURN_MARGIN)):
+        if all(chosen(heading + m) == want for m in (-GRASP_TURN_MARGIN, 0.0, GRASP_TURN_MARGIN)):
             return heading
     return facing
 

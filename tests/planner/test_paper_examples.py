@@ -195,5 +195,6 @@ def test_order_change_interrupts_a_grasp_that_would_take_the_only_hand(excision:
     result = agent.step(result.state, Observations(time, feedback=(fb,)))
     state = result.state
     pending = [t for t in state.tasks if t.status.unfinished]
-    assert [t.skill for t in pending if t.skill.startswith("grasp_")][:2] == ["grasp_aluminum_box", "grasp_gauze"]
+    grasps = [t.skill for t in pending if t.skill.startswith("grasp_")]
+    assert grasps[:2] == ["grasp_aluminum_box", "grasp_gauze"]
     assert not any(t.role is TaskRole.STOW for t in pending)
