@@ -42,10 +42,7 @@ CARRY_AHEAD = 0.2
 CARRY_Y_RANGE = (-0.26, -0.14)
 STOW_SPEED = 0.15  # m/s of the commanded palm: slow, the object's inertia stays far below the squeeze
 FIRM_FRACTION = 0.3
-# m between the palm site and its goal at which the stow has arrived: the measured palm of the gauze's
-# edge pinch stays 1.5-2.2 cm off its goal (the arm's IK residual at the lifted height), so with 1 cm
-# every gauze stow ran to its 4 s limit (deployment grasp seeds 0-1) in the posture it had after 0.2 s.
-STOW_TOLERANCE = 0.03
+STOW_TOLERANCE = 0.01  # m between the palm site and its goal at which the stow has arrived
 
 
 class CarryStow:
