@@ -1,6 +1,7 @@
 """Carry benchmark: does a grasped object survive transport on the walking G1?
 
-Run: ``.venv/bin/python bench/carry.py [--classes='[bottle,gauze]'] [--seeds=3] [--to=operating_table]``
+Run: ``.venv/bin/python bench/carry.py [--classes='[bottle,gauze]'] [--seeds=3] [--to=operating_table]
+[--noslip_iterations=10]``
 (CPU only, no rendering; ~10 s of wall time per episode).
 
 Per class and seed, in the deployment's world (``runtime.deployment.Deployment``: the instrument row,
@@ -47,6 +48,9 @@ class CarryBenchConfig:
     # The instrument row: the carried class alone (empty) or these classes (each must be a need of the
     # procedure: e.g. [surgical_instrument, gauze], the demo's row).
     row: tuple[str, ...] = ()
+    # MuJoCo's noslip pass in the deployment world (`DeploymentConfig.noslip_iterations`; 10: the
+    # instrument stays in its lateral pinch).
+    noslip_iterations: int = 0
 
 
 @dataclass
@@ -94,7 +98,8 @@ def _run_skill(dep: Deployment, skill: Skill, params: dict, state: dict, on_step
 
 def carry_episode(cfg: CarryBenchConfig, obj: str, seed: int) -> CarryResult:
     row = cfg.row or (obj,)
-    dcfg = DeploymentConfig(procedure=procedure_with(obj), objects=row, seed=seed, base=cfg.base)
+    dcfg = DeploymentConfig(procedure=procedure_with(obj), objects=row, seed=seed, base=cfg.base,
+                            noslip_iterations=cfg.noslip_iterations)  # fmt: skip
     dcfg.rerun.enabled = False
     dcfg.skills.source = cfg.skills_source
     dep = Deployment(dcfg)

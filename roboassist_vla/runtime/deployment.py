@@ -138,7 +138,8 @@ class Deployment:
             procedure=cfg.procedure, base=cfg.base, obs_type="state", arms="both", on_table=self.objects,
             spawn=instrument_row(sterile, self.objects),
         )  # fmt: skip
-        enable_noslip(self.env.model)  # held objects do not creep out of the hand on the walk
+        if cfg.noslip_iterations:
+            enable_noslip(self.env.model, cfg.noslip_iterations)
         l2 = None
         if cfg.l2:
             monitor, frames = make_monitor(cfg.monitor, cfg.safety, self.env.model, lambda: self.env.time)

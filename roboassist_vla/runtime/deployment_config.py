@@ -92,6 +92,12 @@ class DeploymentConfig:
     budget_per_need_s: float = 75.0
     # Stop after this much simulated time (s) even if the budget is not spent (0: no such limit).
     max_sim_s: float = 0.0
+    # MuJoCo's noslip pass in the deployment world (iterations per step; 0: off, as every other env).
+    # 10 stops the instrument creeping out of its lateral pinch on the walk (bench/carry.py seeds 0-9:
+    # held after transport 7/9 vs 0/5) but stalls the gauze handover's move over the surgeon's palm
+    # (deployment seed 0: "did not finish in 20 s (phase over)", delivered without it) and makes a
+    # physics step ~2.3x slower (real-time factor 2.6 -> 1.15): off until the handover works with it.
+    noslip_iterations: int = 0
     # Simulated times (s) at which the operator presses the L3 reset.
     operator_reset_s: tuple[float, ...] = ()
     l3: bool = True

@@ -20,13 +20,13 @@ def set_physics_options(spec: mujoco.MjSpec, timestep: float) -> None:
     spec.option.impratio = 10.0
 
 
-# MuJoCo's noslip post-pass over the friction dimensions (iterations per physics step) of the deployment
-# world (see :func:`enable_noslip`).
+# MuJoCo's noslip post-pass over the friction dimensions (iterations per physics step) measured for the
+# deployment world (see :func:`enable_noslip`).
 NOSLIP_ITERATIONS = 10
 
 
 def enable_noslip(model: mujoco.MjModel, iterations: int = NOSLIP_ITERATIONS) -> None:
-    """Turn on MuJoCo's noslip pass in a compiled ``model`` (the walking deployment world).
+    """Turn on MuJoCo's noslip pass in a compiled ``model`` (``--noslip_iterations`` of a deployment).
 
     MuJoCo's soft contacts let an object held by friction creep out of a grasp even far inside the
     friction cone (the regularised friction force needs some slip velocity to build up). The
@@ -35,10 +35,11 @@ def enable_noslip(model: mujoco.MjModel, iterations: int = NOSLIP_ITERATIONS) ->
     seeds 0-9, row [instrument, gauze]: held after transport 0/5); with the noslip pass the
     instrument was grasped 9/10 and held after transport 7/9, the gauze held 9/9 (tests/sim/
     test_contact_creep.py: a pinched bar sinks 1 µm in 2 s instead of 0.8 mm). Friction coefficients
-    are unchanged. Not (yet) in the per-skill envs, whose datasets and benchmark tables were made
-    without it: there the claw pinch from the table lifts less often with it (GraspEnv seeds 0-23:
+    are unchanged. Off by default everywhere (``DeploymentConfig.noslip_iterations``): in the
+    per-skill envs the claw pinch from the table lifts less often with it (GraspEnv seeds 0-23:
     instrument claw 6/11 vs 10/11, syringe claw 8/11 vs 11/11; the lateral pinches 13/13 either way),
-    and a physics step takes ~20-50% longer.
+    in the deployment the gauze handover's move over the surgeon's palm stalls with it (seed 0), and
+    a physics step of the deployment world takes ~2.3x longer.
     """
     if iterations < 0:
         raise ValueError(f"noslip iterations={iterations} must be >= 0")

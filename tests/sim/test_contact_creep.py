@@ -5,7 +5,7 @@ fingertips whose 8-9 mm radius exceeds the bar's half height, so they touch it o
 with ~5 N each against 0.7 N of weight: far inside the friction cone (1.2 x 10 N). Under MuJoCo's soft
 contacts alone such a hold creeps (the regularised friction force needs a slip velocity to build up):
 the carried instrument slid out of the walking G1's hand within 0.5-2.7 s (bench/carry.py, 0/5 held).
-:func:`~roboassist_vla.sim.physics.enable_noslip` (the deployment world's noslip pass) removes the
+:func:`~roboassist_vla.sim.physics.enable_noslip` (a deployment's ``--noslip_iterations``) removes the
 creep. Real physics, a minimal scene with the same sizes, masses and friction as the instrument and
 the Inspire fingertips.
 """
