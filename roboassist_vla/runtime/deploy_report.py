@@ -10,15 +10,14 @@ from roboassist_vla.runtime.deployment import DeploymentResult
 
 # What this runtime does not do yet; printed in every report so that no reader mistakes it for done.
 MISSING = (
-    "a procedure completed within its budget (`bench/deploy.py --n=20`, seeds 0-19: 0/20; 8 runs "
-    "delivered the gauze, at 113-163 s of 171 s): one delivery takes 60-90 s on the walking base and an "
-    "order update that puts the gauze first makes the robot put back the instrument it holds",
-    "grasps that always hold on the walking base (same run: instrument 12/23 tries, gauze 17/27): the "
-    "instrument slips out of its lateral pinch within ~0.5 s of the lift and lands on its edge in 9 "
-    "tries (its flat claw, which the station's turn avoids, always does), the gauze's edge rake does "
-    "not lift it in 10",
-    "handovers whose object stays in the surgeon's hand (7/18): the gauze falls off the palm after the "
-    "release (6x)",
+    "a procedure completed within its budget (`bench/deploy.py --n=10`, seeds 0-9: 0/10; 5 runs "
+    "delivered the gauze at 65-102 s, 4 then carried the instrument to the operating table, arriving at "
+    "130-161 s of 171 s, and lost it on the way)",
+    "an instrument that stays in the hand on the walk: it creeps out of its two-fingertip lateral pinch "
+    "within 0.5-2.7 s (`bench/carry.py`: held 0/5); MuJoCo's noslip pass (`--noslip_iterations=10`) keeps "
+    "it (7/9) but stalls the gauze handover and slows the physics ~2.3x, so it is off",
+    "handovers whose object always ends in the surgeon's hand (same run: 5/11): the gauze falls off the "
+    "palm (3x), the move over the palm stalls (2x), one L3 force latch",
     "learned skills by default: `--skills.source=learned` runs the shipped experts, most of them below "
     "90% in their own envs, so the default is the scripted experts",
     "two-hand place and handover (drape, box): the scripted experts need the per-skill env's two-hand "
