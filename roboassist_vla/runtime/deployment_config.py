@@ -122,6 +122,8 @@ class DeploymentConfig:
             raise ConfigError("decision_hz", self.decision_hz, "> 0")
         if not self.surgeon.time_scale > 0.0:
             raise ConfigError("surgeon.time_scale", self.surgeon.time_scale, "> 0")
+        if self.noslip_iterations < 0:
+            raise ConfigError("noslip_iterations", self.noslip_iterations, ">= 0")
 
     @property
     def name(self) -> str:

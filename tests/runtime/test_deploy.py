@@ -177,7 +177,8 @@ def test_a_registered_source_is_used(tmp_path):
 
 
 @pytest.mark.parametrize(
-    ("field", "value"), [("method", "greedy"), ("perception", "frames"), ("decision_hz", 0.0)]
+    ("field", "value"),
+    [("method", "greedy"), ("perception", "frames"), ("decision_hz", 0.0), ("noslip_iterations", -1)],
 )
 def test_bad_config_is_one_line_naming_the_field(tmp_path, field, value):
     with pytest.raises(ConfigError, match=field):
