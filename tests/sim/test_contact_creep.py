@@ -6,7 +6,8 @@ with ~5 N each against 0.7 N of weight: far inside the friction cone (1.2 x 10 N
 contacts alone such a hold creeps (the regularised friction force needs a slip velocity to build up):
 the carried instrument slid out of the walking G1's hand within 0.5-2.7 s (bench/carry.py, 0/5 held).
 :func:`~roboassist_vla.sim.physics.enable_noslip` (a deployment's ``--noslip_iterations``) removes the
-creep. Real physics, a minimal scene with the same sizes, masses and friction as the instrument and
+creep; the instrument's stiff contact (``ObjectClass.stiff_contact``, on by default) cuts it ~24x at no
+cost per step. Real physics, a minimal scene with the same sizes, masses and friction as the instrument and
 the Inspire fingertips.
 """
 
@@ -16,14 +17,19 @@ import mujoco
 
 from roboassist_vla.sim.hands.inspire import InspireGeometry
 from roboassist_vla.sim.physics import NOSLIP_ITERATIONS, set_physics_options
-from roboassist_vla.sim.scene.objects import object_class
+from roboassist_vla.sim.scene.objects import (
+    STIFF_CONTACT_SOLIMP,
+    STIFF_CONTACT_SOLMIX,
+    STIFF_CONTACT_SOLREF,
+    object_class,
+)
 
 _HALF = (0.08, 0.008, 0.004)  # the instrument's two shanks side by side: 160 x 16 x 8 mm
 _SQUEEZE_N = 5.0  # each fingertip's push, about the lateral pinch's measured thumb force
 _HOLD_S = 2.0  # longer than the 0.5-2.7 s the instrument stayed in the walking robot's hand
 
 
-def _pinch_drop(noslip: bool) -> float:
+def _pinch_drop(noslip: bool, stiff: bool = False) -> float:
     """How far (m) the pinched bar sinks in the fingertips over ``_HOLD_S``."""
     geo = InspireGeometry()
     instrument = object_class("surgical_instrument")
@@ -32,8 +38,11 @@ def _pinch_drop(noslip: bool) -> float:
     spec.option.noslip_iterations = NOSLIP_ITERATIONS if noslip else 0
     bar = spec.worldbody.add_body(name="bar", pos=[0, 0, 0.5])
     bar.add_freejoint()
-    bar.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=list(_HALF), mass=instrument.mass,
-                 friction=list(instrument.friction), condim=4)  # fmt: skip
+    geom = bar.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=list(_HALF), mass=instrument.mass,
+                        friction=list(instrument.friction), condim=4)  # fmt: skip
+    if stiff:  # as objects.add_object sets a stiff_contact class's geoms
+        geom.solref, geom.solimp = list(STIFF_CONTACT_SOLREF), list(STIFF_CONTACT_SOLIMP)
+        geom.solmix = STIFF_CONTACT_SOLMIX
     for side in (1.0, -1.0):
         # A fingertip pointing down, its tip's centre 1 mm below the bar's top edge (a fingertip that
         # closed on the table touches the 8 mm bar there), pushed toward the bar by a constant force.
@@ -67,3 +76,13 @@ def test_soft_contacts_alone_let_it_creep() -> None:
     """Why the noslip pass is set: without it the same pinch lets the bar sink steadily (0.8 mm in 2 s;
     in the walking robot's hand, where sinking tips the contact normals outward, 3 mm and out)."""
     assert _pinch_drop(noslip=False) > 0.0004
+
+
+def test_stiff_contact_cuts_the_creep() -> None:
+    """The instrument's own contact parameters (the fingertips keep MuJoCo's defaults): 0.8 mm ->
+    0.03 mm in 2 s measured, and the walking robot then carried it (bench/carry.py seeds 0-9, row
+    [instrument, gauze]: held 9/10, was 0/5)."""
+    assert object_class("surgical_instrument").stiff_contact
+    soft, stiff = _pinch_drop(noslip=False), _pinch_drop(noslip=False, stiff=True)
+    assert stiff < 0.0001
+    assert stiff < soft / 10.0

@@ -55,6 +55,8 @@ class ObjectClass:
             drives both arms and counts both hands' contacts).
         squared_yaw: when it is a task's target, it lies squared with the table edges, its yaw within
             this many rad of the table's (``None``: any yaw, uniform in [-pi, pi)).
+        stiff_contact: its contacts use :data:`STIFF_CONTACT`'s solver parameters instead of MuJoCo's
+            defaults (for a class held only by fingertip friction, see there).
     """
 
     name: str
@@ -66,6 +68,7 @@ class ObjectClass:
     palette: tuple[tuple[float, float, float, float], ...]
     hands: int = 1
     squared_yaw: float | None = None
+    stiff_contact: bool = False
 
     def __post_init__(self) -> None:
         if self.hands not in (1, 2):
@@ -160,6 +163,7 @@ def _surgical_instrument() -> ObjectClass:
         rest_height=0.004,
         footprint_radius=0.1,
         palette=(_STEEL, (0.8, 0.8, 0.82, 1.0), (0.62, 0.64, 0.68, 1.0)),
+        stiff_contact=True,
     )
 
 
@@ -296,6 +300,18 @@ class ObjectInfo:
 # Objects collide with everything (bit 0: the world and the robot's body; bit 1: the hands; bit 2:
 # other objects; bit 3: the surgeon). The hands carry bit 1 only, so fingers of one hand never
 # collide with each other (their capsules nearly touch by design) but do touch objects and tables.
+# Solver parameters of a ``stiff_contact`` class's geoms: MuJoCo's soft contacts let an object held by
+# friction alone creep (the regularised friction force needs a slip velocity to build up, the more the
+# softer the contact). The instrument's lateral pinch touches the 8 mm bar with two fingertips at its
+# top edges and crept 3 mm out of the walking robot's hand in 1.4 s. A stiffer, less regularised
+# contact (solref time constant 5 ms, twice and a half the 2 ms step; impedance 0.99-0.999) creeps ~24x
+# less (tests/sim/test_contact_creep.py: 0.8 mm -> 0.03 mm in 2 s), at no cost per step, unlike
+# MuJoCo's noslip pass. ``solmix`` makes these win the average with any geom they touch
+# (fingertips, tables) without changing friction, which stays the larger of the two.
+STIFF_CONTACT_SOLREF = (0.005, 1.0)
+STIFF_CONTACT_SOLIMP = (0.99, 0.999, 0.001, 0.5, 2.0)
+STIFF_CONTACT_SOLMIX = 1000.0
+
 OBJECT_CONTYPE = 1 << 2
 OBJECT_CONAFFINITY = 0b1111
 HAND_CONTYPE = 1 << 1
@@ -315,23 +331,43 @@ def _part_volume(part: Part) -> float:
     raise ConfigError("objects.part.type", part.type, "box, cylinder or sphere")
 
 
+def _part_frame(part: Part) -> tuple[np.ndarray, np.ndarray]:
+    """A part's bounding-box half sizes (cylinders and spheres as their boxes) and its rotation
+    matrix in the object frame."""
+    s = part.size
+    half = (
+        s
+        if part.type == _G.mjGEOM_BOX
+        else ((s[0],) * 3 if part.type == _G.mjGEOM_SPHERE else (s[0], s[0], s[1]))
+    )
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, np.asarray(part.quat, dtype=float))
+    return np.asarray(half[:3], dtype=float), rot.reshape(3, 3)
+
+
 def footprint_half_extents(cls: ObjectClass) -> tuple[float, float]:
     """Half extents (m) along the object frame's x and y of the box that holds every part's floor
     projection (cylinders and spheres counted as their bounding boxes)."""
     corners = []
     for part in cls.parts:
-        s = part.size
-        half = (
-            s
-            if part.type == _G.mjGEOM_BOX
-            else ((s[0],) * 3 if part.type == _G.mjGEOM_SPHERE else (s[0], s[0], s[1]))
-        )
-        rot = np.zeros(9)
-        mujoco.mju_quat2Mat(rot, np.asarray(part.quat, dtype=float))
-        extent = np.abs(rot.reshape(3, 3)) @ np.asarray(half[:3], dtype=float)
+        half, rot = _part_frame(part)
+        extent = np.abs(rot) @ half
         corners.append(np.abs(np.asarray(part.pos[:2])) + extent[:2])
     hx, hy = np.max(corners, axis=0)
     return float(hx), float(hy)
+
+
+def depth_below_origin(cls: ObjectClass, rotation: np.ndarray) -> float:
+    """How far (m) the object's lowest point is below its origin when its frame has the 3x3
+    ``rotation`` relative to a z-up frame (parts counted as their bounding boxes). Resting in its
+    natural pose (identity) this is ``rest_height``; a gauze held on its edge hangs ~5 cm below."""
+    rotation = np.asarray(rotation, dtype=float)
+    lowest = []
+    for part in cls.parts:
+        half, rot = _part_frame(part)
+        world = rotation @ rot
+        lowest.append(float((rotation @ np.asarray(part.pos, dtype=float))[2] - np.abs(world[2]) @ half))
+    return -min(lowest)
 
 
 def add_object(
@@ -347,12 +383,16 @@ def add_object(
     body_geoms: list[str] = []
     for i, (part, mass) in enumerate(zip(cls.parts, masses, strict=True)):
         geom = f"{name}_geom{i}"
-        body.add_geom(
+        added = body.add_geom(
             name=geom, type=part.type, size=list(part.size) + [0.0] * (3 - len(part.size)),
             pos=list(part.pos), quat=list(part.quat), mass=float(mass), friction=list(cls.friction),
             rgba=list(cls.palette[0] if part.role == "body" else part.rgba),
             contype=OBJECT_CONTYPE, conaffinity=OBJECT_CONAFFINITY, condim=4,
         )  # fmt: skip
+        if cls.stiff_contact:
+            added.solref = list(STIFF_CONTACT_SOLREF)
+            added.solimp = list(STIFF_CONTACT_SOLIMP)
+            added.solmix = STIFF_CONTACT_SOLMIX
         geoms.append(geom)
         if part.role == "body":
             body_geoms.append(geom)
