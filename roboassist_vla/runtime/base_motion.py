@@ -45,8 +45,11 @@ WALKING_WORK_STATION = replace(WORK_STATION, position_tolerance=0.02, heading_to
 # the step in from the staging pose is slowed most by L1 (α ≈ 0.45 at the station): the policy does
 # not walk on the ~0.04 m/s that a floor of 0.05-0.08 m/s leaves after L1's scaling (the base stood
 # 8-10 cm short, shifting its weight, for 25 s); a floor of 0.15 m/s leaves ~0.07 m/s.
+# It holds inside 3/4 of its 5 cm (the grasp stations' half): 3-4 cm off sideways, the floor's lateral
+# step scaled by L1 (0.15 x α 0.45) did not move the base, which stepped in place for the station's
+# whole time limit (deployment seed 0, the instrument's handover: 25 s at 3.0-3.9 cm).
 HANDOVER_STATION = replace(WALKING_WORK_STATION, position_tolerance=0.05, heading_tolerance=math.radians(5.0),
-                           min_speed=0.15)  # fmt: skip
+                           min_speed=0.15, stop_band=0.75)  # fmt: skip
 # Stepping back out from the handover station to the staging pose, 0.6 m behind it: holonomic the whole
 # way (backwards, no turn toward the goal), arrival as loose as navigation's.
 LEAVE_STATION = replace(HANDOVER_STATION, approach_radius=1.0, position_tolerance=0.08,
@@ -90,8 +93,12 @@ MAX_YAW_ACCEL = 1.5
 # leaving the sterile table and ~2.2 rad at the staging pose, took 12 of its 34 s (bench/carry.py,
 # gauze seeds 0-9: 34.0 -> 30.5 s per carry, held 9/9 -> 8/9, the one lost at the staging pose on the
 # seed that also lost it at 0.3 rad/s before the 15 cm arrival).
-CARRYING = replace(NAVIGATION, max_speed=0.3, max_lateral_speed=0.15, max_yaw_rate=0.5)
-CARRY_ACCEL = 0.3
+# Walking at 0.45 m/s, accelerating at 0.45 m/s² (was 0.3 and 0.3) once the instrument's stiff contact
+# (sim/scene/objects.py) kept it in the pinch: bench/carry.py, row [instrument, gauze], seeds 0-9,
+# navigate 29.2 -> 23.8 s (instrument) and 30.5 -> 23.6 s (gauze), held 9/10 and 8/9 at both speeds
+# (the same seeds lost: instrument 9 early in the walk, gauze 7 at the staging pose).
+CARRYING = replace(NAVIGATION, max_speed=0.45, max_lateral_speed=0.15, max_yaw_rate=0.5)
+CARRY_ACCEL = 0.45
 CARRY_YAW_ACCEL = 1.0
 
 

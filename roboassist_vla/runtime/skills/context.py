@@ -24,7 +24,9 @@ class SkillLimits:
     navigate_s: float = 40.0
     carry_navigate_s: float = 70.0  # at the carrying speed limits
     station_s: float = 12.0
-    handover_station_s: float = 25.0  # the step in from the staging pose, slowed by L1 near Ω_op
+    # The step in from the staging pose, slowed by L1 near Ω_op: 8-13 s when it arrives; past the limit
+    # the arm starts once the base is within the handover's accepted distance (manipulate.py).
+    handover_station_s: float = 15.0
     settle_s: float = 0.5
     act_s: float = 20.0
     verify_s: float = 0.6
