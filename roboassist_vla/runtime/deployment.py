@@ -23,12 +23,12 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 from roboassist_vla.control import Pose2D
-from roboassist_vla.envs.predicates import workflow_check
+from roboassist_vla.envs.predicates import Delivery, workflow_check
 from roboassist_vla.envs.workflow import WorkflowEnv
 from roboassist_vla.planner.agent_state import ReplanPolicy
 from roboassist_vla.planner.agent_step import RoboAssistAgent
@@ -85,6 +85,26 @@ class UpdateRecord:
     order: tuple[str, ...]
     latency_s: float | None = None  # wall clock, accepting the update -> the revised queue committed
     tokens_after: int = 0
+
+
+def trial_failure(needs: Sequence[tuple[str, str]], deliveries: Sequence[Delivery], early: Sequence[str],
+                  fell: bool, budget_s: float, stopped_at_s: float | None = None) -> str:  # fmt: skip
+    """Why a deployment trial failed ("" when it succeeded), by the paper's rule: every required
+    (object, mode) delivered in the required order within the task budget ``budget_s`` (s), with no
+    unplanned assistance (``early``: objects delivered before their gating event happened) and the
+    robot still standing. The robot's own motion after the last delivery (the handover's retract,
+    the step back out) may run on past the budget. ``stopped_at_s``: the run was cut at this
+    simulated time (``max_sim_s``) before the budget ended."""
+    if fell:
+        return "the robot fell"
+    if early:
+        return f"unplanned assistance: {', '.join(early)} delivered before its gate was met"
+    if not workflow_check(tuple(needs), deliveries).success:
+        failure = f"deliveries {[d.object for d in deliveries]} vs required {[obj for obj, _ in needs]}"
+        return failure + (f" (stopped at max_sim_s={stopped_at_s} s)" if stopped_at_s is not None else "")
+    if late := [d.object for d in deliveries if d.time > budget_s]:
+        return f"over the task budget: {', '.join(late)} delivered after {budget_s:.0f} s"
+    return ""
 
 
 @dataclass
@@ -240,22 +260,13 @@ class Deployment:
         env, surgeon = self.env, self.surgeon
         required = [n.obj for n in surgeon.required]
         needs = [(n.obj, n.mode.value) for n in surgeon.required]
-        check = workflow_check(tuple(needs), env.deliveries)
-        failure = ""
         gates = {n.obj: n.gated_by for n in surgeon.required}
         early = [
             d.object for d in env.deliveries if not all(surgeon.gate_done(g) for g in gates.get(d.object, ()))
         ]
-        if fell:
-            failure = "the robot fell"
-        elif early:
-            failure = f"unplanned assistance: {', '.join(early)} delivered before its gate was met"
-        elif not check.success:
-            failure = f"deliveries {[d.object for d in env.deliveries]} vs required {required}"
-            if 0.0 < self.cfg.max_sim_s < budget and env.time >= self.cfg.max_sim_s:
-                failure += f" (stopped at max_sim_s={self.cfg.max_sim_s} s)"
-        elif env.time > budget:
-            failure = "over the task budget"
+        stopped = 0.0 < self.cfg.max_sim_s < budget and env.time >= self.cfg.max_sim_s
+        failure = trial_failure(needs, env.deliveries, early, fell, budget,
+                                self.cfg.max_sim_s if stopped else None)  # fmt: skip
         l2 = self.safety.l2
         counts = {layer.name: 0 for layer in Layer}
         for record in self.safety.log.records:
