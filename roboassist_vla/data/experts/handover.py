@@ -65,6 +65,7 @@ import numpy as np
 
 from roboassist_vla.data.experts.held_object import HeldObjectExpert, ReleaseTiming
 from roboassist_vla.data.experts.palm_tracker import PalmOffer, PalmTracker
+from roboassist_vla.sim.scene.objects import depth_below_origin
 
 if TYPE_CHECKING:
     from roboassist_vla.envs.tasks import HandoverEnv
@@ -147,6 +148,8 @@ class HandoverExpert(HeldObjectExpert):
         self._wait_extra = int(self.rng.integers(0, 8))
         self._lying_rotation: mink.SO3 | None = None  # set when the approach starts
         self._palm_track: dict[str, list[np.ndarray]] = {}  # measured palm positions per phase, robot frame
+        self._rise_level: dict[str, float] = {}  # the height a phase's level leg holds, robot frame, m
+        self._depth: float | None = None  # how far the held object hangs below its origin, m (act)
         self.tracker.reset()
 
     # ------------------------------------------------------------------------------------ geometry
@@ -232,7 +235,7 @@ class HandoverExpert(HeldObjectExpert):
     def _object_point(self, palm: np.ndarray, height: float, throw: float | None = None) -> np.ndarray:
         """The object's origin ``height`` (m, its underside) above ``palm`` (robot frame); an object on
         the open palm aimed ``throw`` (m, default :attr:`PALM_THROW`) against the tip."""
-        rest = self.env.scene.objects[self.env.held].cls.rest_height
+        rest = self.env.scene.objects[self.env.held].cls.rest_height if self._depth is None else self._depth
         point = palm + np.array([0.0, 0.0, rest + height]) + self._noise
         if not self.grasped:
             point[1] -= self._tip_sign() * (self.PALM_THROW if throw is None else throw)
@@ -287,11 +290,15 @@ class HandoverExpert(HeldObjectExpert):
     def _rise_first(self, info: dict[str, Any], goal: np.ndarray) -> np.ndarray:
         """``goal`` (robot frame, m), or, while the object is more than :attr:`RISE_BELOW` below it and
         more than :attr:`RISE_ALIGN` off it horizontally, the point of ``goal``'s vertical at the
-        object's own height (see the constants)."""
+        object's height when this phase first aimed there (see the constants)."""
         now = self.object_pose(info).translation()
+        # The level leg holds the height the phase started at: re-aimed at the object's height of the
+        # moment, the arm sagging under the reach lowered the goal step by step (a grasped gauze, from
+        # the carry pose: 10 cm down in 1.5 s, and the approach timed out 12 cm under its standoff).
+        level = self._rise_level.setdefault(self.phase, float(now[2]))
         off = float(np.linalg.norm(goal[:2] - now[:2]))
-        if goal[2] - now[2] > self.RISE_BELOW and off > self.RISE_ALIGN:
-            return np.array([goal[0], goal[1], now[2]])
+        if goal[2] - level > self.RISE_BELOW and off > self.RISE_ALIGN:
+            return np.array([goal[0], goal[1], level])
         return goal
 
     def _set_lying_goal(self, info: dict[str, Any]) -> None:
@@ -356,6 +363,7 @@ class HandoverExpert(HeldObjectExpert):
         """Go (back) to ``phase``: its goal is set afresh, its step count starts again."""
         self.phase, self.steps_in_phase, self._goal_set = phase, 0, False
         self._palm_track.pop(phase, None)
+        self._rise_level.pop(phase, None)
 
     def _go_back(self, info: dict[str, Any]) -> None:
         """The backward transitions of the module docstring, from this step's palm reading."""
@@ -369,8 +377,18 @@ class HandoverExpert(HeldObjectExpert):
             self._opening = 0.0  # still held: close again and come down anew
             self._enter("over")
 
+    def _read_depth(self, info: dict[str, Any]) -> None:
+        """The underside the clearances are measured from: a grasped object's lowest point as it hangs
+        in the hand now (the deployment's raked gauze is carried on its edge, 5 cm below its origin:
+        aimed with its lying rest height, its lower edge struck the surgeon's curled fingertips and
+        shoved the base back out of reach, deployment seed 3), else its rest height on the palm."""
+        cls = self.env.scene.objects[self.env.held].cls
+        rotation = self.object_pose(info).rotation().as_matrix()
+        self._depth = depth_below_origin(cls, rotation) if self.grasped else cls.rest_height
+
     def act(self, obs: dict[str, Any], info: dict[str, Any]) -> np.ndarray:
         self.read_palm()
+        self._read_depth(info)
         if not self.done:
             self._go_back(info)
         if self.holding_back:
