@@ -16,7 +16,8 @@ already in the dataset are skipped, so re-running an interrupted command finishe
 source episode ``i mod n`` to seed ``seed + i``; its sidecar record names the source episode and seed.
 
 ``source=teleop``: a person drives each episode through ``--teleop.type=keyboard_ee | gamepad_ee``
-(:mod:`roboassist_vla.data.teleop_source`): success, the cap or the operator's *save* ends an episode,
+(:mod:`roboassist_vla.data.teleop_source`; both palms for a two-hand class, a mode key switching
+which palm the keys drive): success, the cap or the operator's *save* ends an episode,
 *discard* records the same seed again, *stop* ends the run keeping everything saved.
 
 Experts are imported lazily (``PlaceExpert`` / ``HandoverExpert`` plug in by existing as
@@ -142,8 +143,6 @@ def validate(cfg: RecordConfig, prefix: str = "") -> None:
             raise bad(name, getattr(cfg, name), "at least 32 pixels (the AV1 video encoder's minimum)")
     if cfg.max_steps is not None and cfg.max_steps < 1:
         raise bad("max_steps", cfg.max_steps, "a positive number of control steps, or null")
-    if cfg.source == "teleop" and cfg.object is not None and skill_layout(cfg).arms == "both":
-        raise bad("object", cfg.object, "a one-hand class: the teleoperators drive one arm")
     if cfg.source == "augmented":
         validate_augment(cfg.augment, f"{prefix}augment.")
         from roboassist_vla.data.experts.grasp_experts import GRASP_EXPERT_CLASSES
@@ -382,7 +381,7 @@ def _teleop_producer(cfg: RecordConfig, env: RoboAssistEnv) -> tuple[EpisodeProd
 
     session = TeleopSession(env, cfg.teleop, episode_object(env), cfg.viewer)  # type: ignore[arg-type]
     if session.teleop.is_live:
-        print_key_help(session.name)
+        print_key_help(session.name, session.two_palms)
     max_steps = episode_length_cap(cfg)
 
     def produce(seed: int) -> tuple[Episode, dict[str, Any]]:

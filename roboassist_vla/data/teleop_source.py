@@ -8,6 +8,14 @@ arm and hand joint targets through the sim G1's own teleop processor
 ``action`` is the same joint-target action a scripted expert records. The per-skill tasks hold the
 pelvis, so base commands are ignored.
 
+A two-hand class (the aluminium box, the surgical drape: an env whose action drives both arms, 26
+numbers, the same features as the scripted two-hand experts' datasets) is driven with the device's
+two-palm command (``teleop.palms`` is set to ``two``): a mode key switches which palm the motion keys
+drive, both together, the left or the right one, and squeeze keys close the palms toward each other
+(:mod:`roboassist_vla.teleoperators.bimanual_command`). Closure 0 is the class's two-hand preshape, 1
+its closed shape (the drape's hands stay flat either way: its grip is the squeeze); a place of a
+two-hand class starts closed, the arms at the held start's squeeze targets.
+
 One episode per scene reset (episode seed as for the scripted source). An episode ends when
 
 - the task's success predicate holds (saved), or the length cap is reached (saved if it succeeded or
@@ -91,22 +99,41 @@ def device_name(cfg: EETeleopConfig) -> str:
     return TeleopDevice.get_choice_name(type(cfg))
 
 
-def hand_shape(object_class: str) -> HandPreset:
-    """The hand shape of ``hand.closure = 1`` for an object class: its grasp style's closed shape
-    (the wrap for upright objects, the pinch for flat ones), as a hand preset."""
-    from roboassist_vla.control.hand_control import HandPreset
+def hand_shapes(object_class: str) -> tuple[HandPreset, HandPreset]:
+    """The hand shapes of ``hand.closure = 0`` and ``1`` for an object class: open and its grasp
+    style's closed shape (the wrap for upright objects, the pinch for flat ones), or for a two-hand
+    class its two-hand style's preshape and closed shape, as hand presets."""
+    from roboassist_vla.control.hand_control import OPEN, HandPreset
+    from roboassist_vla.grasping.bimanual_styles import BIMANUAL_STYLES
     from roboassist_vla.grasping.styles import GRASP_STYLES
 
-    return HandPreset(f"{object_class}_grasp", GRASP_STYLES[object_class].closed)
+    two_hand = BIMANUAL_STYLES.get(object_class)
+    if two_hand is not None:
+        return (HandPreset(f"{object_class}_preshape", two_hand.preshape),
+                HandPreset(f"{object_class}_grasp", two_hand.closed))  # fmt: skip
+    return OPEN, HandPreset(f"{object_class}_grasp", GRASP_STYLES[object_class].closed)
 
 
 def start_closure(env: RoboAssistEnv) -> float:
     """The hand closure an episode starts with: 1 when the task starts with the object in a closed
-    grasp (place / handover of a grasp-start class), else 0 (open)."""
+    grasp (place / handover of a grasp-start class or of a two-hand class), else 0 (open)."""
     from roboassist_vla.envs.in_hand import start_kind
+    from roboassist_vla.envs.two_hand_start import TwoHandHeldStart
 
+    if isinstance(getattr(env, "held_start", None), TwoHandHeldStart):
+        return 1.0
     held = getattr(env, "held", None)
     return 1.0 if held is not None and start_kind(held) == "grasp" else 0.0
+
+
+def start_arm_targets(env: RoboAssistEnv) -> dict[str, float] | None:
+    """The arm joint targets an episode starts holding: a two-hand held start's (the squeeze or press
+    of its grasp lives in the arms' tracking error, so holding the measured joints would let go),
+    else None (hold the measured joints)."""
+    from roboassist_vla.envs.two_hand_start import TwoHandHeldStart
+
+    start = getattr(env, "held_start", None)
+    return start.arm_targets if isinstance(start, TwoHandHeldStart) else None
 
 
 class TeleopSession:
@@ -114,7 +141,8 @@ class TeleopSession:
 
     Args:
         env: the task environment to record in (rendering the dataset's cameras).
-        device: the teleoperator's config (``output`` is forced to ``ee``: the session converts).
+        device: the teleoperator's config (``output`` is forced to ``ee``: the session converts;
+            ``palms`` to ``two`` when the env's action drives both arms, else ``one``).
         object_class: the episode's object (its grasp shape is the hand's closed shape).
         viewer: open MuJoCo's passive viewer when a display exists and the device is live.
 
@@ -130,18 +158,15 @@ class TeleopSession:
 
         self.env = env
         self.name = device_name(device)
+        self.two_palms = env.layout.arms == "both"
         try:
-            self.teleop = make_teleoperator(device)
+            self.teleop = make_teleoperator(replace(device, palms="two" if self.two_palms else "one"))
             self.teleop.connect()
         except TeleopError as err:
             raise TeleopSourceError(str(err)) from None
-        # HandController.targets takes a preset or its name; EEVelocityControl passes it through.
+        hand_open, hand_closed = hand_shapes(object_class)
         self.control: EEVelocityControl = EEVelocityControl(
-            env,
-            MAX_LINEAR_SPEED,
-            MAX_ANGULAR_SPEED,
-            MAX_LEAD,
-            hand_shape(object_class),
+            env, MAX_LINEAR_SPEED, MAX_ANGULAR_SPEED, MAX_LEAD, hand_closed, hand_open
         )
         self._viewer = open_passive_viewer(env.model, env.data) if viewer and self.teleop.is_live else None
 
@@ -157,24 +182,19 @@ class TeleopSession:
         Raises:
             EpisodeDiscardedError, RecordingStoppedError: the operator's request.
         """
-        from roboassist_vla.robots.sim_g1.ee_control import ARM_DOF, SIDE_DOF
         from roboassist_vla.teleoperators.episode_control import EpisodeSignal
 
         env, control, teleop = self.env, self.control, self.teleop
         obs, _ = env.reset(seed=seed)
         closure = start_closure(env)
         teleop.start_episode(closure)
-        # Hold the arm where it is, the hand as the task starts it (open, or in its closed grasp).
-        start = np.zeros(env.action_space.shape, dtype=np.float32)
-        start[:ARM_DOF] = obs["agent_pos"][:ARM_DOF]
-        hand = control.hands.targets(control.side, control.hand_preset, blend=closure)
-        start[ARM_DOF:SIDE_DOF] = list(hand.values())
-        control.reset(start)
+        # Hold the arms where the task starts them, the hands as it does (open, or in its closed grasp).
+        control.reset(control.holding_action(closure, start_arm_targets(env)))
         low, high = env.action_space.low, env.action_space.high
         frames: list[dict[str, np.ndarray]] = []
         success, period, next_tick = False, env.control_dt, time.perf_counter()
         while len(frames) < max_steps and not success:
-            command = teleop.read_command()
+            command = teleop.read_bimanual_command() if self.two_palms else teleop.read_command()
             signal = teleop.episode_signal()
             if signal is EpisodeSignal.STOP:
                 raise RecordingStoppedError
@@ -188,6 +208,8 @@ class TeleopSession:
             frames.append(frame)
             obs, _, success, _, _ = env.step(action)
             if self._viewer is not None and self._viewer.is_running():
+                if self.two_palms:  # the operator sees which palms the keys drive
+                    self._viewer.set_texts((None, None, "palm mode", teleop.mode))
                 self._viewer.sync()
             if teleop.is_live:  # a person needs the sim at the control rate
                 next_tick += period
@@ -217,11 +239,18 @@ def make_teleoperator(device: EETeleopConfig) -> EETeleoperator:
     return teleop
 
 
-def print_key_help(name: str) -> None:
-    """The bindings, for the person at the device."""
+def print_key_help(name: str, two_palms: bool = False) -> None:
+    """The bindings, for the person at the device (``two_palms``: with the palm mode's)."""
     if name == "keyboard_ee":
         print("keys: w/s a/d t/g move the palm (x, y, z), u/o i/k j/l turn it, c/v close/open the hand; "
               "enter save, backspace discard & redo, esc stop", flush=True)  # fmt: skip
+        if two_palms:
+            print("two palms: m switches the palm mode (both -> left -> right), z/x squeeze/spread the "
+                  "palms; the keys move and close the palms of the mode", flush=True)  # fmt: skip
     else:
         print("gamepad: sticks move the palm, right trigger closes the hand; start save, back discard & "
               "redo, guide stop", flush=True)  # fmt: skip
+        if two_palms:
+            print("two palms: Y switches the palm mode (both -> left -> right), A / left-stick click "
+                  "squeeze / spread the palms, the left / right trigger closes the left / right hand",
+                  flush=True)  # fmt: skip

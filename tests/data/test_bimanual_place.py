@@ -42,8 +42,7 @@ def test_a_two_hand_place_drives_both_arms_26_numbers(envs):
     # 26-dim places get a dataset of their own; the one-hand ones share roboassist/place.
     assert repo_id("place", BOX) == repo_id("place", DRAPE) == "roboassist/place_two_hand"
     assert repo_id("place", "gauze") == repo_id("place", None) == "roboassist/place"
-    with pytest.raises(ConfigError, match="object"):  # the teleoperators drive one arm
-        validate(RecordConfig(skill="place", source="teleop", object=BOX))
+    validate(RecordConfig(skill="place", source="teleop", object=BOX))  # teleop drives both palms
     with pytest.raises(ConfigError, match=r"env\.arms"):
         PlaceEnv(BOX, arms="right", obs_type="state")
     with pytest.raises(ConfigError, match=r"env\.object_class"):  # no two-hand handover (yet)

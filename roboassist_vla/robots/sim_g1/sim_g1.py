@@ -15,8 +15,9 @@ every element to the policy):
 - action: one float per arm joint target and hand servo target (``<joint>.pos``, rad; the workflow
   adds the base velocity ``base_vx.vel``, ``base_vy.vel`` m/s and ``base_wz.vel`` rad/s).
 
-``send_action`` also accepts an end-effector command (:mod:`roboassist_vla.teleoperators.ee_command`)
-and turns it into joint targets with :class:`~.ee_control.EEVelocityControl`; the end-effector
+``send_action`` also accepts an end-effector command (:mod:`roboassist_vla.teleoperators.ee_command`,
+or for both palms :mod:`roboassist_vla.teleoperators.bimanual_command`) and turns it into joint
+targets with :class:`~.ee_control.EEVelocityControl`; the end-effector
 teleoperators call :meth:`SimG1.joint_action` themselves so that stock ``lerobot-record`` records
 joint targets (see :mod:`.connected`). The simulation needs no calibration.
 """
@@ -40,6 +41,7 @@ from roboassist_vla.robots.sim_g1 import connected
 from roboassist_vla.robots.sim_g1.configuration_sim_g1 import ROBOT_TYPE, SimG1Config
 from roboassist_vla.robots.sim_g1.ee_control import ARM_DOF, SIDE_DOF, EEVelocityControl
 from roboassist_vla.robots.sim_g1.viewer import open_passive_viewer
+from roboassist_vla.teleoperators.bimanual_command import BimanualEECommand, is_bimanual_command
 from roboassist_vla.teleoperators.ee_command import EECommand, is_ee_command
 
 logger = logging.getLogger(__name__)
@@ -146,7 +148,9 @@ class SimG1(Robot):
         """Step the simulation with joint targets (every ``action_features`` key) or an end-effector
         command; returns the joint targets applied (clipped to the action space)."""
         assert self.env is not None
-        if is_ee_command(action):
+        if is_bimanual_command(action):  # before is_ee_command: both share the base keys
+            vector = self._ee_vector(BimanualEECommand.from_action(action))
+        elif is_ee_command(action):
             vector = self._ee_vector(EECommand.from_action(action))
         else:
             vector = self._joint_vector(action)
@@ -158,8 +162,8 @@ class SimG1(Robot):
         return self._as_action(vector)
 
     @check_if_not_connected
-    def joint_action(self, command: EECommand) -> RobotAction:
-        """The joint targets for ``command`` (advances the end-effector goal one control period)."""
+    def joint_action(self, command: EECommand | BimanualEECommand) -> RobotAction:
+        """The joint targets for ``command`` (advances the end-effector goals one control period)."""
         return self._as_action(self._ee_vector(command))
 
     def holding_action(self) -> np.ndarray:
@@ -178,7 +182,7 @@ class SimG1(Robot):
         return self.ee_control.palm_position()
 
     # ---------------------------------------------------------------------------- conversions
-    def _ee_vector(self, command: EECommand) -> np.ndarray:
+    def _ee_vector(self, command: EECommand | BimanualEECommand) -> np.ndarray:
         assert self.ee_control is not None and self.env is not None
         space = self.env.action_space
         return np.clip(self.ee_control(command), space.low, space.high)
