@@ -42,6 +42,12 @@ SCRIPT = "t:12,_:8,m:1,w:12,_:8,m:1,w:12,_:8,m:1,z:12,_:8,c:5,enter:1"
 # The frame (observation before the step) at the start of each segment, and after the last one.
 BOUNDS = (0, 20, 41, 62, 83)
 COMMANDED = 12 * 0.1 / 30  # m
+# Seed 0's box lifted from the start pose (0.1 m/s, 0.6 rad/s, 30 fps): level both palms (i) and roll
+# them palm-up (u, the left mirrored), spread them (x), the right one further out (m m: right mode, d),
+# both forward (w) and down under the handles (g), squeeze in under them (z), close (c), lift (t): the
+# grasp predicate holds during the lift (measured: frame 310). A "_" between the two "m" makes them two
+# presses. Open loop, so it fits seed 0 only (seeds 0-5: seeds 0 and 5 lifted).
+LIFT_KEYS = "i:26,u:81,x:18,m:1,_:1,m:1,d:18,m:1,w:46,_:10,g:48,_:10,z:8,_:8,c:10,t:50"
 
 
 @pytest.fixture(scope="module")
@@ -128,6 +134,27 @@ def test_the_two_hand_episode_replays_to_its_states(datasets):
         for state, action in zip(states, actions, strict=True):
             np.testing.assert_allclose(obs["agent_pos"], state, atol=1e-6)
             obs, *_ = env.step(action)
+    finally:
+        env.close()
+
+
+def test_a_key_scripted_box_lift_succeeds_and_replays_to_success(tmp_path):
+    args = [*ARGS, "--source=teleop", f"--root={tmp_path}", f"--teleop.key_script={LIFT_KEYS}",
+            f"--teleop.calibration_dir={tmp_path / 'calib'}"]  # fmt: skip
+    summary = record(draccus.parse(RecordConfig, args=args))
+    assert (summary.saved, summary.successes) == (1, 1), summary.line()
+    root = tmp_path / "roboassist" / f"grasp_{BOX}"
+    assert read_episode_infos(root, 1)[0]["extra"]["ending"] == "success"
+    states, actions = columns(LeRobotDataset(f"roboassist/grasp_{BOX}", root=root))
+    env = GraspEnv(BOX, obs_type="state")
+    try:
+        obs, _ = env.reset(seed=SEED)
+        success = []
+        for state, action in zip(states, actions, strict=True):
+            np.testing.assert_allclose(obs["agent_pos"], state, atol=1e-6)
+            obs, _, done, _, _ = env.step(action)
+            success.append(done)
+        assert success[-1] and not any(success[:-1])  # recorded up to the step the lift first held
     finally:
         env.close()
 
