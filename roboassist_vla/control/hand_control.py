@@ -99,6 +99,15 @@ class HandController:
         lo, hi = self._ranges[side].T
         return dict(zip(self.hands[side].actuators, (lo + f * (hi - lo)).tolist(), strict=True))
 
+    def fractions_of(self, side: Side, targets: Sequence[float]) -> np.ndarray:
+        """The 6 fractions of the range that :meth:`fraction_targets` maps to ``targets`` (rad or m,
+        actuator order): its inverse, for a hand already holding something."""
+        t = np.asarray(targets, dtype=float)
+        if t.shape != (N_HAND_ACTUATORS,):
+            raise ControlConfigError("targets", targets, "6 numbers")
+        lo, hi = self._ranges[side].T
+        return np.clip((t - lo) / (hi - lo), 0.0, 1.0)
+
     def flexion(self, data: mujoco.MjData, side: Side) -> np.ndarray:
         """Current angles (rad) of the 6 driven joints, in actuator order."""
         model = self.model

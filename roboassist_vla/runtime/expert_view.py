@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from roboassist_vla.control.hand_control import N_HAND_ACTUATORS, HandController
 from roboassist_vla.envs.layout import ActionLayout, ArmSelection
 from roboassist_vla.envs.workflow import WorkflowEnv
 from roboassist_vla.safety.clearance import OrientedBox
@@ -27,9 +28,12 @@ from roboassist_vla.sim.scene.objects import object_class
 
 @dataclass(frozen=True)
 class HeldState:
-    """What a release expert asks of the start: ``kind`` ``"grasp"`` (a closed grasp holds it)."""
+    """What a release expert asks of the start: ``kind`` ``"grasp"`` (a closed grasp holds it) and
+    ``hand_fractions``, the hand's 6 closure fractions it is held with (``None``: the class's
+    primary grasp style's closed hand, as in the per-skill envs)."""
 
     kind: str = "grasp"
+    hand_fractions: tuple[float, ...] | None = None
 
 
 class ExpertView:
@@ -104,6 +108,18 @@ class ExpertView:
         out[self._action_index] = np.asarray(action, dtype=np.float64).reshape(-1)
         out[-3:] = 0.0
         return out
+
+    def hold_hand(self, hold: np.ndarray) -> None:
+        """The object is held by the primary hand's targets in ``hold`` (a full action): a release
+        expert keeps that hand shape until it opens (the deployment's grasp skill may have used the
+        class's alternate style, e.g. the instrument's lateral pinch; the primary style's closed
+        hand then flung the instrument out at the handover's first steps)."""
+        if self.two_hand:
+            return
+        action = np.asarray(hold, dtype=np.float64)[self._action_index]
+        hands = HandController(self.env.model, self.env.scene.robot)
+        fractions = hands.fractions_of(self.layout.primary_side, action[-N_HAND_ACTUATORS:])
+        self.held_start = HeldState(hand_fractions=tuple(float(f) for f in fractions))
 
     def observation(self, obs: dict[str, Any]) -> dict[str, Any]:
         """The env's observation in this view's layout (``agent_pos``: its sides' joints; images as is)."""

@@ -3,6 +3,8 @@
 import mujoco
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from roboassist_vla.control import (
     OPEN,
@@ -87,6 +89,20 @@ def test_preset_and_target_validation(hands):
         hands.targets("left", OPEN, blend=2.0)
     with pytest.raises(ControlConfigError):
         hands.fraction_targets("left", [0.5] * 5)
+
+
+@settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(
+    side=st.sampled_from(["left", "right"]), fractions=st.lists(st.floats(0.0, 1.0), min_size=6, max_size=6)
+)
+def test_fractions_of_inverts_fraction_targets(hands, side, fractions):
+    targets = list(hands.fraction_targets(side, fractions).values())
+    np.testing.assert_allclose(hands.fractions_of(side, targets), fractions, atol=1e-9)
+
+
+def test_fractions_of_names_a_wrong_length(hands):
+    with pytest.raises(ControlConfigError, match="targets"):
+        hands.fractions_of("right", [0.1] * 5)
 
 
 def test_closes_on_a_bottle_and_holds_it_through_a_10_cm_lift(bottle_stage, policy_files):

@@ -402,6 +402,4 @@ class HandoverExpert(HeldObjectExpert):
     def _hold(self) -> np.ndarray:
         """The last arm targets and the hand's opening as they are: the release waits for the palm."""
         assert self._last_arm is not None
-        fractions = np.asarray(self.style.closed) * (1.0 - self._opening)
-        hand = np.array(list(self.hands.fraction_targets(self.side, fractions).values()))
-        return np.concatenate([self._last_arm, hand]).astype(np.float32)
+        return np.concatenate([self._last_arm, self.hand_targets()]).astype(np.float32)

@@ -211,12 +211,17 @@ class HeldObjectExpert(ScriptedExpert):
             self._last_arm = np.array([result.joint_targets[j] for j in self._arm_joints])
         elif self._last_arm is None:
             self._last_arm = np.asarray(obs["agent_pos"][:7], dtype=float).copy()  # hold where the arm is
-        fractions = np.asarray(self.style.closed) * (1.0 - self._opening)
-        hand = np.array(list(self.hands.fraction_targets(self.side, fractions).values()))
+        hand = self.hand_targets()
         if not self.done and self._phase_finished(info, self._reached()):
             self.advance()
             self._goal_set = False
         return np.concatenate([self._last_arm, hand]).astype(np.float32)
+
+    def hand_targets(self) -> np.ndarray:
+        """The hand's servo targets: the shape it holds the object with, opened by ``_opening``."""
+        held = getattr(self.env.held_start, "hand_fractions", None)
+        closed = np.asarray(self.style.closed if held is None else held, dtype=float)
+        return np.array(list(self.hands.fraction_targets(self.side, closed * (1.0 - self._opening)).values()))
 
     def _reached(self) -> bool:
         if self.side not in self.arm.goals:

@@ -245,6 +245,8 @@ class ManipulationSkill(Skill):
                         f"{self.kind} with the {self.hand} hand: the experts use {EXPERT_HANDS}"
                     )
                 self.view = ExpertView(ctx.env, self.obj, self.area)
+                if self.kind != "grasp":
+                    self.view.hold_hand(self._hold())
                 self.slew = JointSlewLimit(arm_action_index(ctx.env), ctx.env.control_dt)
                 self.slew.start(self._last)
                 self.policy = make_policy(ctx.source, self.kind, self.obj, self.view)
