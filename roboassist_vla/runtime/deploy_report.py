@@ -10,14 +10,14 @@ from roboassist_vla.runtime.deployment import DeploymentResult
 
 # What this runtime does not do yet; printed in every report so that no reader mistakes it for done.
 MISSING = (
-    "a procedure completed within its budget (`bench/deploy.py --n=10`, seeds 0-9: 0/10; 5 runs "
-    "delivered the gauze at 65-102 s, 4 then carried the instrument to the operating table, arriving at "
-    "130-161 s of 171 s, and lost it on the way)",
-    "an instrument that stays in the hand on the walk: it creeps out of its two-fingertip lateral pinch "
-    "within 0.5-2.7 s (`bench/carry.py`: held 0/5); MuJoCo's noslip pass (`--noslip_iterations=10`) keeps "
-    "it (7/9) but stalls the gauze handover and slows the physics ~2.3x, so it is off",
-    "handovers whose object always ends in the surgeon's hand (same run: 5/11): the gauze falls off the "
-    "palm (3x), the move over the palm stalls (2x), one L3 force latch",
+    "a procedure that always completes within its budget (`bench/deploy.py --n=10`, seeds 0-9: 4/10; "
+    "the others: L3 force latches in 3 runs, the gauze's edge rake failing 3 tries in one, the "
+    "instrument flung out of its lateral pinch as the handover's arm starts in one)",
+    "an instrument handover whose arm keeps its grip: from the lateral pinch's carry posture (wrist roll at "
+    "its -1.97 rad limit) the IK swings the arm to another branch in the first 0.3 s and the instrument "
+    "falls (traced on seed 7)",
+    "a per-skill instrument handover as good as before the instrument's stiff contact (palm start, "
+    "seeds 0-29: still held at the end 29/30 -> 22/30); the deployment's carry needs it",
     "learned skills by default: `--skills.source=learned` runs the shipped experts, most of them below "
     "90% in their own envs, so the default is the scripted experts",
     "two-hand place and handover (drape, box): the scripted experts need the per-skill env's two-hand "
