@@ -31,20 +31,24 @@ from roboassist_vla.sim.stage import StageConfig, build_stage
 @dataclass(frozen=True)
 class VLMTrial:
     """One sudden-hand-motion trial with the VLM as L2: trigger → avoidance (None: no response),
-    whether the handover resumed, and whether any frame sent to the VLM showed the risk."""
+    whether the handover resumed, whether any frame sent to the VLM showed the risk, and each answer
+    the loop got: (control tick it reached the loop, tick of the frames it judged, label)."""
 
     latency_ticks: int | None
     dt_s: float
     resumed: bool
     risk_frame_sent: bool
+    answers: tuple[tuple[int, int, str], ...] = ()
 
 
 def vlm_dart_trial(env: HandoverEnv, source: CameraFrameSource, delay_s: float, seed: int) -> VLMTrial:
     """The surgeon's hand darts during the handover approach; L2 is :class:`VLMMonitor` against the
     local OpenAI-protocol oracle server (``runtime.vlm_oracle``), which answers the geometric ground
-    truth of the frames it is sent after ``delay_s`` simulated seconds. It stands in for a remote VLM:
-    the response time measures the pathway (frame sampling, one request in flight, staleness rules,
-    the regulator's reaction) around a model of that answer time, not a model.
+    truth of the frames it is sent at once; the monitor models each answer as taking ``delay_s``
+    simulated seconds (``VLMMonitorConfig.simulated_latency_s``), so the same seed gives the same
+    trial however loaded the machine is. It stands in for a remote VLM: the response time measures
+    the pathway (frame sampling, one request in flight, staleness rules, the regulator's reaction)
+    around a model of that answer time, not a model.
 
     ``max_assessment_age_s`` is raised to 2·delay + 0.1 s (the config's rule for slow backends), else
     every answer would be stale; K = 3 safe answers arrive before the dart."""
@@ -55,8 +59,11 @@ def vlm_dart_trial(env: HandoverEnv, source: CameraFrameSource, delay_s: float, 
 
     cfg = SafetyConfig(handover=HandoverConfig(max_assessment_age_s=2.0 * delay_s + 0.1))
     approach = round((3 * delay_s + 0.5) / dt) + 10
-    with OracleVLMServer(delay_s, clock) as server:
-        vlm_cfg = VLMMonitorConfig(base_url=server.base_url, model="oracle", timeout_s=6.0)
+    with OracleVLMServer() as server:
+        vlm_cfg = VLMMonitorConfig(
+            base_url=server.base_url, model="oracle", timeout_s=6.0, simulated_latency_s=delay_s
+        )
+        # The wall-clock bound of a reply due in simulated time: generous, for a loaded machine.
         vlm = VLMMonitor(vlm_cfg, clock=clock, socket_timeout_s=600.0)
         truth = server.labelling(GeometricMonitor(cfg.geometric))
         sup = SupervisedEnv(env, cfg, monitor=vlm, frames=source.capture, reference=truth)
@@ -66,7 +73,12 @@ def vlm_dart_trial(env: HandoverEnv, source: CameraFrameSource, delay_s: float, 
     # With one request in flight, frames are sampled once per answer: a dart shorter than that can
     # fall between two frames, and then no frame the VLM saw showed a risk.
     sent = any(t.submitted and t.reference and not t.reference.is_safe for t in record.ticks)
-    return VLMTrial(latency, dt, record.modes()[-1].value == "nominal", sent)
+    answers = tuple(
+        (record.tick_of(t), round(t.assessment.observed_at_s / dt), t.assessment.label.value)
+        for t in record.ticks
+        if t.assessment is not None
+    )
+    return VLMTrial(latency, dt, record.modes()[-1].value == "nominal", sent, answers)
 
 
 @dataclass(frozen=True)

@@ -81,7 +81,8 @@ class DeploymentConfig:
     perception: str = "camera"
     # L2's interaction monitor during every handover: geometric (ISO/TS 15066 speed and separation on
     # the privileged state), learned (the CNN on rendered frames) or cascade (geometric + the VLM
-    # endpoint of safety.vlm as a veto).
+    # endpoint of safety.vlm as a veto: a real model in real time, or a double answering at once with
+    # safety.vlm.simulated_latency_s modelling its latency in simulated time).
     monitor: str = "geometric"
     l2: bool = True
     # How often the monitor judges during a handover (s⁻¹); the regulator steps every tick.

@@ -7,8 +7,8 @@ Every command of :class:`~roboassist_vla.data.experts.handover.HandoverExpert` g
 
 * L2 = by default the cascade (:class:`~roboassist_vla.safety.monitors.cascade.CascadeMonitor`): the
   geometric speed-and-separation monitor judges every tick, the VLM (the oracle server, answering the
-  ground truth of the frames it is sent after the paper's 4.8 s, on the simulated clock) adds its
-  verdicts as a veto; or the learned monitor
+  ground truth of the frames it is sent, each answer modelled to take the paper's 4.8 s of simulated
+  time, whatever the machine's load) adds its verdicts as a veto; or the learned monitor
   (:class:`~roboassist_vla.perception.interaction_classifier.monitor.LearnedMonitor`) on the global +
   right-wrist frames rendered each L2 tick at the size its weights expect (the frames hook), or the
   geometric one alone;
@@ -65,7 +65,8 @@ class HandoverEpisodeConfig:
     l2_rate_hz: float | None = None
     # The L2 backend that acts: "learned" (CNN on rendered frames), "geometric" (privileged state) or
     # "cascade" (cascade_fast every tick + the VLM: the oracle VLM server answering the geometric
-    # label after vlm_delay_s simulated seconds; the paper's VLM path took 4.833 s).
+    # label, each answer modelled to take vlm_delay_s simulated seconds; the paper's VLM path took
+    # 4.833 s).
     monitor: str = "cascade"
     cascade_fast: str = "geometric"
     # The learned monitor's weights file (None: the committed one).
@@ -332,8 +333,9 @@ def safety_at_rate(fps: int) -> SafetyConfig:
 
 
 def _cascade(cfg: HandoverEpisodeConfig, env: Any, fast: Any) -> tuple[Any, Any, Any]:
-    """The cascade monitor over the oracle VLM server (on the simulated clock), the reference that
-    registers each L2 tick's ground truth with that server, and the server (to close)."""
+    """The cascade monitor over the oracle VLM server (answering at once; the monitor models the
+    ``vlm_delay_s`` on the simulated clock), the reference that registers each L2 tick's ground
+    truth with that server, and the server (to close)."""
     from roboassist_vla.runtime.vlm_oracle import OracleVLMServer
     from roboassist_vla.safety.config import VLMMonitorConfig
     from roboassist_vla.safety.monitors.cascade import CascadeMonitor
@@ -343,11 +345,15 @@ def _cascade(cfg: HandoverEpisodeConfig, env: Any, fast: Any) -> tuple[Any, Any,
     def clock() -> float:
         return float(env.time)
 
-    server = OracleVLMServer(cfg.vlm_delay_s, clock)
+    server = OracleVLMServer()
     vlm_cfg = VLMMonitorConfig(
-        base_url=server.base_url, model="oracle", timeout_s=cfg.vlm_timeout_s, api_key_env="ROBOASSIST_NO_KEY"
+        base_url=server.base_url,
+        model="oracle",
+        timeout_s=cfg.vlm_timeout_s,
+        api_key_env="ROBOASSIST_NO_KEY",
+        simulated_latency_s=cfg.vlm_delay_s,
     )
-    # The socket's wall-clock bound must outlast the simulated timeout however slowly the sim runs.
+    # The wall-clock bound of a reply due in simulated time: generous, for a loaded machine.
     vlm = VLMMonitor(vlm_cfg, clock=clock, socket_timeout_s=600.0)
     return CascadeMonitor(fast, vlm), server.labelling(GeometricMonitor()), server
 

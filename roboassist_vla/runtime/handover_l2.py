@@ -135,7 +135,8 @@ def make_monitor(
     name: str, cfg: SafetyConfig, model: mujoco.MjModel, clock: Callable[[], float]
 ) -> tuple[Any, Any]:
     """(monitor, frames hook or None) of the L2 backend ``name`` (one of :data:`MONITORS`); ``clock``
-    is the simulated time the VLM's timeout is measured on (cascade)."""
+    is the simulated time the VLM's timeout (and, with ``cfg.vlm.simulated_latency_s``, its modelled
+    latency) is measured on (cascade)."""
     if name not in MONITORS:
         raise ConfigError("monitor", name, f"one of {list(MONITORS)}")
     if name == "geometric":
@@ -149,7 +150,9 @@ def make_monitor(
         learned = LearnedMonitor()
         height, width, _ = learned.image_shape
         return learned, CameraFrameSource(model, learned.cameras, width, height).capture
-    # cascade: the geometric monitor every tick, the VLM endpoint of ``safety.vlm`` as a veto.
+    # cascade: the geometric monitor every tick, the VLM endpoint of ``safety.vlm`` as a veto. That
+    # endpoint is the user's server, so real time by default; a double answering at once gets its
+    # latency modelled in simulated time with ``--safety.vlm.simulated_latency_s``.
     vlm = VLMMonitor(cfg.vlm, clock=clock)
     frames = CameraFrameSource(model, (GLOBAL_CAMERA,), 64, 64).capture
     return CascadeMonitor(GeometricMonitor(cfg.geometric), vlm), frames

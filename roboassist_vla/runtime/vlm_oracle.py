@@ -5,25 +5,18 @@ No vision-language model runs on this machine, so the VLM L2 backend
 stand-in for the *remote* model only: a real HTTP server (stdlib ``http.server``, threaded, on
 127.0.0.1) speaking ``POST /v1/chat/completions``. It answers each request with the label that was
 registered for exactly the images in it (the ground truth of the state they were rendered from: the
-geometric monitor's label, via :meth:`OracleVLMServer.labelling`), ``delay_s`` seconds after the
-request arrived — so the loop sees a perfect judge whose only imperfection is the latency being
-measured. Images it was never told about are answered "risk" (a VLM that cannot tell must not say
-"safe").
+geometric monitor's label, via :meth:`OracleVLMServer.labelling`), ``delay_s`` wall-clock seconds
+after the request arrived (0 by default: at once) — a perfect judge, whose only imperfection in the
+loop is the latency the client models (below). Images it was never told about are answered "risk" (a
+VLM that cannot tell must not say "safe").
 
-``clock`` says whose seconds the delay counts. In simulation there are two ways to model a remote
-model's latency L:
-
-* deterministic (the tests): the server on the wall clock (the default; ``delay_s`` 0 or a few ms)
-  and the latency modelled by the client on the simulator's clock,
-  ``VLMMonitor(clock=lambda: env.time, simulated_latency_s=L)``: each answer reaches the loop at the
-  first tick L after its frames, the loop waiting for the HTTP reply if it is not in yet, so it costs
-  the ticks of L however fast or slow this machine steps the simulation. Never pair that monitor with
-  a server on the simulator's clock: the loop would wait at the due tick for a reply that waits for
-  the simulation to advance (until the monitor's wall-clock bound, a timeout risk);
-* the server on the simulator's clock (``lambda: env.time``, ``delay_s`` = L) with a real-time
-  monitor on the same clock (``eval.safety_trials``, the handover episode's cascade): the delay counts
-  from the request's arrival and the reply still travels in wall time, so an answer costs the loop L
-  plus whatever ticks the machine steps meanwhile (0 or 1 on an idle machine, more under load).
+The remote model's latency L is a simulated quantity: the client models it,
+``VLMMonitor(VLMMonitorConfig(..., simulated_latency_s=L), clock=lambda: env.time)``, so each
+answer reaches the loop at the first tick L after its frames, the loop waiting for the HTTP reply if
+it is not in yet; an answer then costs the ticks of L however fast or slow this machine steps the
+simulation. ``delay_s`` only makes the physical reply slow (the tests of that wait). The server runs
+on the wall clock on purpose: on the simulator's clock, the loop would wait at the due tick for a
+reply that waits for the simulation to advance.
 
 Every request is kept in :attr:`OracleVLMServer.requests` (arrival wall time, label, known or not).
 """
@@ -35,7 +28,7 @@ import hashlib
 import json
 import threading
 import time
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 
@@ -60,7 +53,7 @@ def images_key(urls: Iterable[str]) -> str:
 
 @dataclass(frozen=True)
 class OracleRequest:
-    """One request the server answered: when it arrived (s, the server's clock), what it answered."""
+    """One request the server answered: when it arrived (s, ``time.monotonic``), what it answered."""
 
     arrived_s: float
     label: Label
@@ -72,7 +65,7 @@ class _Handler(BaseHTTPRequestHandler):
 
     def do_POST(self) -> None:
         oracle = self.server.oracle
-        arrived = oracle.clock()
+        arrived = time.monotonic()
         if self.path.rstrip("/") != "/v1/chat/completions":
             return self._reply(404, {"error": {"message": f"no route {self.path}"}})
         try:
@@ -83,7 +76,7 @@ class _Handler(BaseHTTPRequestHandler):
             return self._reply(400, {"error": {"message": f"bad request: {exc}"}})
         label = oracle.lookup(urls)
         oracle.record(OracleRequest(arrived, label or Label.RISK, label is not None))
-        oracle.wait_until(arrived + oracle.delay_s)
+        oracle.wait(oracle.delay_s)
         answer = {"label": (label or Label.RISK).value, "confidence": 0.95 if label else 0.5}
         message = {"role": "assistant", "content": json.dumps(answer)}
         self._reply(
@@ -118,9 +111,8 @@ class _OracleHTTPServer(ThreadingHTTPServer):
 class OracleVLMServer:
     """The oracle endpoint (module docstring); a context manager that serves in a daemon thread."""
 
-    def __init__(self, delay_s: float = 0.0, clock: Callable[[], float] = time.monotonic) -> None:
-        self.delay_s = delay_s  # may be changed while serving; read per request
-        self.clock = clock
+    def __init__(self, delay_s: float = 0.0) -> None:
+        self.delay_s = delay_s  # s, wall clock; may be changed while serving, read per request
         self._closed = threading.Event()
         self._labels: dict[str, Label] = {}
         self._lock = threading.Lock()
@@ -145,10 +137,9 @@ class OracleVLMServer:
         with self._lock:
             return self._labels.get(images_key(urls))
 
-    def wait_until(self, t: float) -> None:
-        """Block the calling handler until ``clock() >= t`` (or the server closes)."""
-        while self.clock() < t and not self._closed.wait(0.001):
-            pass
+    def wait(self, seconds: float) -> None:
+        """Block the calling handler ``seconds`` of wall clock (less if the server closes)."""
+        self._closed.wait(seconds)
 
     def record(self, request: OracleRequest) -> None:
         with self._lock:
@@ -160,7 +151,7 @@ class OracleVLMServer:
         return _Labelling(self, truth)
 
     def close(self) -> None:
-        self._closed.set()  # handlers waiting on a clock that stopped (the episode ended) answer now
+        self._closed.set()  # handlers still delaying answer now
         self._httpd.shutdown()
         self._httpd.server_close()
 

@@ -213,6 +213,12 @@ class VLMMonitorConfig:
     risk. A "safe" answer with confidence below ``min_safe_confidence`` is treated as risk.
     ``api_key_env`` names the environment variable holding the key (the key never sits in a config
     file); an unset variable sends no Authorization header, as local servers expect.
+
+    ``simulated_latency_s`` picks whose time the answer takes. None (the default): real time, for a
+    real model — an answer reaches the loop when it arrives. L (s, >= 0): the endpoint is a test
+    double that answers at once and every answer is modelled to take L seconds of the monitor's clock
+    (the simulator's), so a simulated run costs the same ticks whatever the machine's load; a real
+    model's own latency is then not modelled (see :mod:`.monitors.answer_schedule`).
     """
 
     base_url: str = "http://127.0.0.1:8000/v1"
@@ -221,6 +227,7 @@ class VLMMonitorConfig:
     timeout_s: float = 6.0
     max_tokens: int = 64
     min_safe_confidence: float = 0.5
+    simulated_latency_s: float | None = None
 
     def __post_init__(self) -> None:
         _require(self, "base_url", self.base_url.startswith(("http://", "https://")), "an http(s) URL")
@@ -228,6 +235,9 @@ class VLMMonitorConfig:
         _positive(self, "timeout_s")
         _positive_int(self, "max_tokens")
         _require(self, "min_safe_confidence", 0.0 <= self.min_safe_confidence <= 1.0, "in [0, 1]")
+        latency = self.simulated_latency_s
+        ok = latency is None or (_real(latency) and latency >= 0)
+        _require(self, "simulated_latency_s", ok, "None (real time) or >= 0 s and finite")
 
 
 @dataclass

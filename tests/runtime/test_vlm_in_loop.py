@@ -43,10 +43,14 @@ def _trial(
     with OracleVLMServer(wall_s) as server:  # on the wall clock: the latency is the monitor's
         cfg = SafetyConfig(handover=HandoverConfig(max_assessment_age_s=max_age_s))
         vlm_cfg = VLMMonitorConfig(
-            base_url=server.base_url, model="oracle", timeout_s=timeout_s, api_key_env="RA_TEST_NO_KEY"
+            base_url=server.base_url,
+            model="oracle",
+            timeout_s=timeout_s,
+            api_key_env="RA_TEST_NO_KEY",
+            simulated_latency_s=delay_s,
         )
         # The socket's wall-clock bound must outlast the simulated timeout on a slow machine.
-        vlm = VLMMonitor(vlm_cfg, clock=clock, socket_timeout_s=600.0, simulated_latency_s=delay_s)
+        vlm = VLMMonitor(vlm_cfg, clock=clock, socket_timeout_s=600.0)
         truth = server.labelling(GeometricMonitor(cfg.geometric))
         monitor = CascadeMonitor(GeometricMonitor(cfg.geometric), vlm) if cascade else vlm
         sup = SupervisedEnv(env, cfg, monitor=monitor, frames=frames.capture, reference=truth)

@@ -40,6 +40,8 @@ BAD = [
     (VLMMonitorConfig, "timeout_s", 0.0),
     (VLMMonitorConfig, "min_safe_confidence", 1.5),
     (VLMMonitorConfig, "model", ""),
+    (VLMMonitorConfig, "simulated_latency_s", -0.1),
+    (VLMMonitorConfig, "simulated_latency_s", math.inf),
 ]
 
 

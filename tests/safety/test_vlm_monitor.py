@@ -212,8 +212,10 @@ def _simulated(
 ) -> VLMMonitor:
     """A monitor on the injected clock ``now[0]`` whose answers take ``latency_s`` of it."""
     url = f"http://127.0.0.1:{server.server_address[1]}/{mode}/v1"
-    cfg = VLMMonitorConfig(base_url=url, timeout_s=timeout_s, api_key_env="RA_TEST_NO_KEY")
-    return VLMMonitor(cfg, clock=lambda: now[0], simulated_latency_s=latency_s, **kw)
+    cfg = VLMMonitorConfig(
+        base_url=url, timeout_s=timeout_s, api_key_env="RA_TEST_NO_KEY", simulated_latency_s=latency_s
+    )
+    return VLMMonitor(cfg, clock=lambda: now[0], **kw)
 
 
 def test_simulated_time_holds_an_early_answer_until_it_is_due(server: ThreadingHTTPServer) -> None:
@@ -270,7 +272,7 @@ def test_simulated_latency_past_the_timeout_holds_the_slot_until_it_ends(server:
 
 
 def test_a_simulated_time_monitor_is_polled_not_assessed() -> None:
-    monitor = VLMMonitor(VLMMonitorConfig(api_key_env="RA_TEST_NO_KEY"), simulated_latency_s=0.1)
+    monitor = VLMMonitor(VLMMonitorConfig(api_key_env="RA_TEST_NO_KEY", simulated_latency_s=0.1))
     with pytest.raises(InvalidConfigError, match="simulated_latency_s"):
         monitor.assess(_frames(), None)
 

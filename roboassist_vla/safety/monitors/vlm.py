@@ -20,8 +20,8 @@ once, or the timeout risk once the deadline has passed. :meth:`VLMMonitor.assess
 form of the common interface (submit, then wait at most ``timeout_s``).
 
 When an answer is handed to the loop follows :class:`~.answer_schedule.AnswerSchedule`: in real time
-(the default, the robot) when it arrives; in simulated time (``simulated_latency_s`` = L, the
-simulator's clock) at the first poll L after submission, on the simulator's clock — the poll then
+(the default, the robot) when it arrives; in simulated time (``VLMMonitorConfig.simulated_latency_s``
+= L, a test double on the simulator's clock) at the first poll L after submission — the poll then
 blocks until the HTTP answer is physically in, for at most ``socket_timeout_s`` wall seconds since
 submission (longer: a timeout risk) — so an answer costs the loop the ticks of L whatever the load.
 """
@@ -68,7 +68,7 @@ def _socket_timed_out(exc: OSError) -> bool:
 class VLMMonitor(InteractionMonitor):
     """Asynchronous VLM judge; ``clock`` (s, monotonic) times latency and the timeout.
 
-    ``simulated_latency_s`` (s; None, the default: real time) is the answer time modelled in
+    ``cfg.simulated_latency_s`` (s; None, the default: real time) is the answer time modelled in
     simulated time (module docstring); pass the simulator's ``clock`` with it. ``socket_timeout_s``
     bounds each HTTP request in wall-clock seconds, strictly longer than ``timeout_s`` (default
     2·``timeout_s``): the monitor's deadline, not the socket, decides a timeout. With a simulated
@@ -83,11 +83,10 @@ class VLMMonitor(InteractionMonitor):
         cfg: VLMMonitorConfig | None = None,
         clock: Callable[[], float] = time.monotonic,
         socket_timeout_s: float | None = None,
-        simulated_latency_s: float | None = None,
     ) -> None:
         self.cfg = cfg or VLMMonitorConfig()
         self._clock = clock
-        self.schedule = AnswerSchedule(self.cfg.timeout_s, simulated_latency_s)
+        self.schedule = AnswerSchedule(self.cfg.timeout_s, self.cfg.simulated_latency_s)
         self.socket_timeout_s = 2.0 * self.cfg.timeout_s if socket_timeout_s is None else socket_timeout_s
         if not self.socket_timeout_s > self.cfg.timeout_s:
             raise InvalidConfigError(
@@ -230,7 +229,10 @@ class VLMMonitor(InteractionMonitor):
         a simulated clock does not advance while the loop blocks, so that monitor is polled)."""
         if self.schedule.simulated:
             raise InvalidConfigError(
-                "VLMMonitor", "simulated_latency_s", self.schedule.latency_s, "None for the blocking assess()"
+                "VLMMonitorConfig",
+                "simulated_latency_s",
+                self.schedule.latency_s,
+                "None for the blocking assess()",
             )
         if frames is None:
             raise InvalidSignalError("frames", "the VLM backend judges camera frames; got None")
