@@ -23,9 +23,11 @@ walking G1 under ``SupervisedWholeBody`` (RL locomotion at 0.5 m/s, 20 ms ticks)
    contacts the cameras (or the arm being shoved towards the surgeon) happen to reveal.
 3. VLM L2 in the loop (``--vlm-delays``): the sudden hand motion with ``VLMMonitor`` against the local
    OpenAI-protocol oracle server (``runtime.vlm_oracle``: a real HTTP server answering the geometric
-   ground truth of the frames it is sent, after a set delay; it stands in for the remote model only).
-   Delay and timeout count simulated seconds, so the numbers are what a robot running in real time
-   would see, independent of this machine's speed. One request in flight at a time, so trigger →
+   ground truth of the frames it is sent, at once; it stands in for the remote model only). The
+   monitor models each answer as taking the delay in simulated seconds
+   (``VLMMonitorConfig.simulated_latency_s``), and the timeout counts simulated seconds too, so the
+   numbers are what a robot running in real time would see, the same on every run whatever this
+   machine's speed or load. One request in flight at a time, so trigger →
    avoidance lies between one and two delays (plus poll ticks) — when a frame showing the risk is sent
    at all: frames are sampled once per answer, and the dart is a risk for ~0.1 s only, so a slower
    VLM can miss it entirely ("risk frame sent"). ``max_assessment_age_s`` is raised to

@@ -5,6 +5,7 @@ and the L1 navigation profile of a straight approach. Shared by ``bench/safety_s
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -51,14 +52,19 @@ def vlm_dart_trial(env: HandoverEnv, source: CameraFrameSource, delay_s: float, 
     around a model of that answer time, not a model.
 
     ``max_assessment_age_s`` is raised to 2·delay + 0.1 s (the config's rule for slow backends), else
-    every answer would be stale; K = 3 safe answers arrive before the dart."""
+    every answer would be stale; K = 3 safe answers arrive before the dart. The dart's onset is drawn
+    from ``seed`` uniformly over one request cycle (an answer every ``ceil(delay / dt)`` ticks): frames
+    are sampled once per answer, so that phase decides whether a frame shows the dart, and with the
+    answers on a fixed tick grid a fixed onset would give every seed the same phase."""
     dt = env.control_dt
+    cycle = max(1, math.ceil(delay_s / dt - 1e-6))
+    phase = int(np.random.default_rng(seed).integers(cycle))
 
     def clock() -> float:
         return env.time
 
     cfg = SafetyConfig(handover=HandoverConfig(max_assessment_age_s=2.0 * delay_s + 0.1))
-    approach = round((3 * delay_s + 0.5) / dt) + 10
+    approach = round((3 * delay_s + 0.5) / dt) + 10 + phase
     with OracleVLMServer() as server:
         vlm_cfg = VLMMonitorConfig(
             base_url=server.base_url, model="oracle", timeout_s=6.0, simulated_latency_s=delay_s

@@ -33,8 +33,9 @@ An :class:`AsynchronousMonitor` (the VLM backend) never blocks the loop on a req
 tick its finished answer, if any, is polled and handed to the regulator, and on an L2 tick with no
 request in flight the new frames are submitted (frames arriving while it is busy are dropped, not
 queued). Its answers carry the time of the frames they judged, so the regulator refuses stale ones; a
-timeout is a risk. (A VLM monitor in simulated time, ``simulated_latency_s``, waits in ``poll`` at the
-tick its answer is due if the HTTP reply is not in yet: the modelled latency, not a blocked request.)
+timeout is a risk. (A VLM monitor in simulated time, ``VLMMonitorConfig.simulated_latency_s``, waits
+in ``poll`` at the tick its answer is due if the HTTP reply is not in yet: the modelled latency, not a
+blocked request.)
 A ``reference`` monitor (the geometric ground truth) judges the same state on each L2 tick, for
 the record only (:attr:`SupervisedTick.reference`).
 

@@ -3,6 +3,7 @@ every tick of a handover and the arbiter (L3 > L2 > L1) holds the arm until the 
 
 from __future__ import annotations
 
+import draccus
 import numpy as np
 import pytest
 
@@ -14,6 +15,7 @@ from roboassist_vla.runtime.handover_l2 import HandoverL2, make_monitor
 from roboassist_vla.runtime.skills.context import ready_action
 from roboassist_vla.safety import Layer
 from roboassist_vla.safety.config import SafetyConfig
+from roboassist_vla.safety.monitors.cascade import CascadeMonitor
 from roboassist_vla.safety.monitors.geometric import GeometricMonitor
 from roboassist_vla.sim.exceptions import ConfigError
 from roboassist_vla.sim.robot import RIGHT_ARM_JOINTS
@@ -69,3 +71,14 @@ def test_deployment_runs_the_configured_monitor_in_the_loop_and_rejects_unknown_
     assert Deployment(DeploymentConfig(base="kinematic", l2=False, output_dir=tmp_path)).safety.l2 is None
     with pytest.raises(ConfigError, match="monitor"):
         DeploymentConfig(monitor="oracle")
+
+
+def test_the_deployment_cascade_is_real_time_unless_its_endpoint_is_a_double(world):
+    # The deployment's VLM is the user's endpoint (safety.vlm): a real model answers in real time; a
+    # double answering at once gets its latency modelled on the simulated clock from the CLI.
+    monitor, frames = make_monitor("cascade", SafetyConfig(), world.model, lambda: world.time)
+    assert isinstance(monitor, CascadeMonitor) and frames is not None
+    assert not monitor.vlm.schedule.simulated
+    cfg = draccus.parse(DeploymentConfig, args=["--monitor=cascade", "--safety.vlm.simulated_latency_s=4.8"])
+    monitor, _ = make_monitor(cfg.monitor, cfg.safety, world.model, lambda: world.time)
+    assert monitor.vlm.schedule.latency_s == 4.8

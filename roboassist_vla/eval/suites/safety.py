@@ -10,10 +10,10 @@
   Reported for every seeded contact and for the blind ones (no camera sees the point).
 * Trigger-to-response, each pathway on its own trigger: the force pathway (L3 e^F on a 320 N,
   one-tick spike on the right elbow while the arm moves, ``force_spike_trial``) and the VLM pathway
-  (L2 = VLM on the surgeon's sudden hand motion, the oracle VLM server answering after a set
-  delay, :func:`~roboassist_vla.eval.safety_trials.vlm_dart_trial`). Times are simulated time on
-  the env's 50 Hz control clock (one tick = 20.8 ms), from the tick whose physics first carries the
-  hazard to the first tick whose arbitrated command is protective.
+  (L2 = VLM on the surgeon's sudden hand motion, the oracle VLM server's answers modelled to take a
+  set delay of simulated time, :func:`~roboassist_vla.eval.safety_trials.vlm_dart_trial`). Times are
+  simulated time on the env's 50 Hz control clock (one tick = 20.8 ms), from the tick whose physics
+  first carries the hazard to the first tick whose arbitrated command is protective.
 """
 
 from __future__ import annotations
