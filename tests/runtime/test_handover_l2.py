@@ -76,9 +76,10 @@ def test_deployment_runs_the_configured_monitor_in_the_loop_and_rejects_unknown_
 def test_the_deployment_cascade_is_real_time_unless_its_endpoint_is_a_double(world):
     # The deployment's VLM is the user's endpoint (safety.vlm): a real model answers in real time; a
     # double answering at once gets its latency modelled on the simulated clock from the CLI.
-    monitor, frames = make_monitor("cascade", SafetyConfig(), world.model, lambda: world.time)
-    assert isinstance(monitor, CascadeMonitor) and frames is not None
-    assert not monitor.vlm.schedule.simulated
+    real, frames = make_monitor("cascade", SafetyConfig(), world.model, lambda: world.time)
+    frames.__self__.close()  # the renderer behind the hook: nothing is rendered here
+    assert isinstance(real, CascadeMonitor) and not real.vlm.schedule.simulated
     cfg = draccus.parse(DeploymentConfig, args=["--monitor=cascade", "--safety.vlm.simulated_latency_s=4.8"])
-    monitor, _ = make_monitor(cfg.monitor, cfg.safety, world.model, lambda: world.time)
-    assert monitor.vlm.schedule.latency_s == 4.8
+    double, frames = make_monitor(cfg.monitor, cfg.safety, world.model, lambda: world.time)
+    frames.__self__.close()
+    assert double.vlm.schedule.latency_s == 4.8
