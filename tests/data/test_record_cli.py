@@ -232,7 +232,8 @@ def test_bad_values_and_unavailable_sources_are_one_line_errors(tmp_path, capsys
         (["--skill=grasp"], "object=None"),
         (["--object=bottle", "--width=16"], "width=16"),
         (["--object=bottle", "--cameras=[head,nose]"], "cameras='nose'"),
-        (["--object=surgical_drape", "--source=teleop"], "object='surgical_drape'"),
+        # Two-hand classes are teleoperated now: without a keyboard or a key script it is one line.
+        (["--object=surgical_drape", "--source=teleop"], "teleop.source='auto'"),
         (
             ["--object=aluminum_box", "--source=augmented", f"--augment.source_root={tmp_path}"],
             "object='aluminum_box'",
