@@ -77,6 +77,11 @@ _WORK_ARM_RIGHT = ArmPose(yaw=0.35, flex=0.75, elbow=0.85, roll=-1.2)
 WORKING = SurgeonPose(0.0, left=_mirror(_WORK_ARM_RIGHT), right=_WORK_ARM_RIGHT)
 # The right arm held out forward, forearm level and palm up at ~1.1 m, to receive an object.
 RECEIVING_ARM = ArmPose(yaw=-0.1, flex=0.35, elbow=1.2, roll=0.0)
+# The right arm of a two-hand receipt (the left mirrors it): as RECEIVING_ARM, swung in toward the
+# midline so that the two palms lie side by side, their centres 7.5 cm either side of it (at ~0.40 m
+# ahead, ~1.14 m high): a two-hand object (the box's 30 cm body, the drape's 25 cm) rests across both
+# palms, clear of the robot's hands at its ends (the box's handles, the drape's end faces at 12.5 cm).
+RECEIVING_ARM_TWO_HAND = ArmPose(yaw=0.3, flex=0.35, elbow=1.2, roll=0.0)
 # An arm swung out sideways at shoulder height, into the space next to the surgeon.
 REACHING_ARM = ArmPose(yaw=-1.3, flex=1.45, elbow=0.05, roll=0.0)
 ARM_RAISED = ArmPose(yaw=-0.4, flex=2.6, elbow=0.2, roll=0.0)
@@ -99,6 +104,9 @@ class SurgeonConfig:
         omega_radius: radius of Ω_op's disc around the surgeon, m.
         zone_half_extents: half sizes of the handover zone box around the receiving palm, m.
         corridor_width: width of the floor corridor into Ω_op that leads to the handover zone, m.
+        two_hand_corridor_width: the same for a two-hand handover, m: the robot's hands hold a two-hand
+            object at its ends, up to ~0.22 m either side of its middle (the box's palms under its
+            handles), their wrists further out.
         dims: body dimensions.
     """
 
@@ -111,6 +119,7 @@ class SurgeonConfig:
     omega_radius: float = 0.5
     zone_half_extents: tuple[float, float, float] = (0.15, 0.15, 0.12)
     corridor_width: float = 0.4
+    two_hand_corridor_width: float = 0.7
     dims: SurgeonDims = field(default_factory=lambda: SurgeonDims())
 
     def __post_init__(self) -> None:
@@ -362,12 +371,31 @@ def working_script(duration: float = 1e6, base: SurgeonPose = WORKING) -> Surgeo
     return SurgeonScript([Keyframe(0.0, base, "working"), Keyframe(duration, base, "working")])
 
 
+HANDS: tuple[int, ...] = (1, 2)  # how many hands receive an object
+
+
+def receiving_pose(turned: SurgeonPose, hands: int = 1) -> SurgeonPose:
+    """``turned`` with the receiving arm(s) held out palm-up: the right arm (``hands=1``), or both, side
+    by side (``hands=2``, :data:`RECEIVING_ARM_TWO_HAND`)."""
+    if hands not in HANDS:
+        raise ConfigError("surgeon.hands", hands, f"one of {list(HANDS)}")
+    if hands == 1:
+        return turned.with_arm("right", RECEIVING_ARM)
+    return replace(turned, left=_mirror(RECEIVING_ARM_TWO_HAND), right=RECEIVING_ARM_TWO_HAND)
+
+
 def handover_script(
-    turn: float, start: float = 0.5, turn_time: float = 1.2, hold: float = 1e6, base: SurgeonPose = WORKING
+    turn: float,
+    start: float = 0.5,
+    turn_time: float = 1.2,
+    hold: float = 1e6,
+    base: SurgeonPose = WORKING,
+    hands: int = 1,
 ) -> SurgeonScript:
-    """Work until ``start``, turn by ``turn`` rad and extend the right hand palm-up, then hold."""
+    """Work until ``start``, turn by ``turn`` rad and extend the right hand palm-up (``hands=2``: both
+    hands, side by side), then hold."""
     turned = SurgeonPose(turn, left=base.left, right=base.right)
-    receiving = turned.with_arm("right", RECEIVING_ARM)
+    receiving = receiving_pose(turned, hands)
     return SurgeonScript([
         Keyframe(0.0, base, "working"),
         Keyframe(start, base, "working"),
@@ -524,11 +552,17 @@ class Surgeon:
         table = self.table.footprint(self.cfg.omega_margin)
         return ProtectedRegion((table, Disc(np.asarray(self.xy), self.cfg.omega_radius)))
 
-    def handover_zone(self) -> HandoverZone:
-        """The box around the receiving palm (the surgeon turned by ``handover_turn``, right hand out),
-        and the corridor from the zone's robot side to the surgeon's body."""
-        receiving = SurgeonPose(self.cfg.handover_turn, WORKING.left, RECEIVING_ARM)
-        palm, _ = self.palm_pose(receiving)
+    def handover_zone(self, hands: int = 1) -> HandoverZone:
+        """The box around the receiving palm (the surgeon turned by ``handover_turn``, right hand out;
+        ``hands=2``: around the midpoint of both palms held out side by side), and the corridor from
+        the zone's robot side to the surgeon's body (``hands=2``: :attr:`SurgeonConfig.two_hand_corridor_width`
+        wide, for the robot's two hands at the object's ends)."""
+        receiving = receiving_pose(SurgeonPose(self.cfg.handover_turn, WORKING.left, WORKING.right), hands)
+        if hands == 1:
+            palm, _ = self.palm_pose(receiving)
+        else:
+            palm = np.mean([self.palm_pose(receiving, side)[0] for side in SIDES], axis=0)
+        width = self.cfg.corridor_width if hands == 1 else self.cfg.two_hand_corridor_width
         heading = self.facing + self.cfg.handover_turn
         direction = np.array([math.cos(heading), math.sin(heading)])
         # Corridor: from the surgeon's disc edge side of the body out past the zone, along the heading.
@@ -536,7 +570,7 @@ class Surgeon:
         far = palm[:2] + direction * 0.6
         center = (near + far) / 2.0
         half_len = float(np.linalg.norm(far - near) / 2.0)
-        corridor = OrientedBox(center, np.array([half_len, self.cfg.corridor_width / 2.0]), heading)
+        corridor = OrientedBox(center, np.array([half_len, width / 2.0]), heading)
         return HandoverZone(tuple(palm), tuple(self.cfg.zone_half_extents), heading, corridor)
 
     def contact_force(self, data: mujoco.MjData, other_geoms: np.ndarray) -> float:
