@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import mink
+import mujoco
 import numpy as np
 
 from roboassist_vla.control import ArmIK, ArmIKConfig, HandController, PalmTarget, WholeBodyCommand
@@ -62,6 +63,12 @@ TWO_HAND_CARRY_POINT = (0.35, 0.0)
 # and creep <= 3.5 mm/s, against MAX_SLIP 4 cm and MAX_CREEP_SPEED 2 cm/s.
 TWO_HAND_CARRY_LIFT = 0.12
 TWO_HAND_CARRY_JITTER = (0.01, 0.01, 0.005)  # seeded carry position noise per robot-frame axis, m
+# m (robot-frame forward) the object sits ahead of its grasp spot in the palms at the start, by class.
+# The drape held at its grasp spot touches the left elbow's capsule (its near left corner, 26 cm ahead
+# of the pelvis, against the capsule's end; every seed 0-5); the squeezing palms hold it as well 3 cm
+# further out. (Before the support spring read the carry pose, its first-step kick slid the drape
+# 1.5-5 cm forward in the palms, which hid this.)
+CARRY_AHEAD: dict[str, float] = {"surgical_drape": 0.03}
 TWO_HAND_CARRY_YAW_JITTER = 0.05  # seeded object yaw noise, rad (the grasps hold within 0.1 rad)
 
 
@@ -143,15 +150,22 @@ class TwoHandStart(InHandStart):
         env, m, d, style = self.env, self.env.model, self.env.data, self.two_hand_style
         base = robot_frame_pose(d)
         carry = self.carry_pose(rng)
+        # The palms grip the object as if it lay CARRY_AHEAD further back: it sits that far ahead in them.
+        ahead = CARRY_AHEAD.get(self.name, 0.0)
+        grip = mink.SE3.from_translation(np.array([-ahead, 0.0, 0.0])) @ carry
         # Open: the box's palms ``below`` under the handles, the drape's palms at their end faces.
-        open_poses = bimanual_palm_poses(style, carry, up=-style.below)
-        closed_poses = bimanual_palm_poses(style, carry, out=-style.squeeze, up=style.press)
+        open_poses = bimanual_palm_poses(style, grip, up=-style.below)
+        closed_poses = bimanual_palm_poses(style, grip, out=-style.squeeze, up=style.press)
         open_q = self._solve(d.qpos, open_poses)
         env.controller.hold(d, open_q)
         closed_q = self._solve(d.qpos, closed_poses)
         world = base @ carry
         d.qpos[self._obj_qpos : self._obj_qpos + 7] = [*world.translation(), *world.rotation().wxyz]
         d.qvel[self._obj_dof : self._obj_dof + 6] = 0.0
+        # The support spring reads the object's xipos: from the carry pose just written, not from where
+        # the scene put it (left stale, the first step's ~2 kN kick threw the box past the fingers, which
+        # then closed behind its handles: no box start held at the handover station).
+        mujoco.mj_forward(m, d)
         pre, closed = np.asarray(style.preshape), np.asarray(style.closed)
         n_close = round(CLOSE_S / m.opt.timestep)
         for i in range(n_close):
