@@ -119,11 +119,76 @@ def handover_check(
     in_zone = bool(zone.contains(data.xpos[object_body]))
     partners = contact_partners(data, object_geoms)
     on_surgeon = bool(np.isin(partners, surgeon_hand_geoms).any())
-    released = not bool(np.isin(partners, robot_hand_geoms).any())
-    others = int((~np.isin(partners, np.concatenate([surgeon_geoms, robot_hand_geoms]))).sum())
+    released, others = _released_and_others(partners, robot_hand_geoms, surgeon_geoms)
     delivered = in_zone and on_surgeon and released and others == 0 and not violated
     held = held_before + 1 if delivered else 0
     return HandoverCheck(in_zone, on_surgeon, released, others, violated, held, held >= HANDOVER_HOLD_STEPS)
+
+
+def _released_and_others(
+    partners: np.ndarray, robot_hand_geoms: np.ndarray, surgeon_geoms: np.ndarray
+) -> tuple[bool, int]:
+    """(no contact with the robot's hands, contacts with anything neither the surgeon's nor theirs)."""
+    released = not bool(np.isin(partners, robot_hand_geoms).any())
+    others = int((~np.isin(partners, np.concatenate([surgeon_geoms, robot_hand_geoms]))).sum())
+    return released, others
+
+
+# m: a two-hand handover counts once every robot palm site is this far from the object's bounding box
+# (at the grasp the sites sit 2-3 cm from it; the retract backs them off by ~0.14 m).
+RETRACT_CLEARANCE = 0.06
+
+
+@dataclass(frozen=True)
+class TwoHandHandoverCheck:
+    in_zone: bool
+    on_both_hands: bool  # the object touches each of the surgeon's two hands
+    released: bool
+    retracted: bool  # every robot palm site at least RETRACT_CLEARANCE from the object's box
+    other_contacts: int  # contacts with anything that is neither the surgeon nor the robot's hands
+    omega_violation: bool
+    held_steps: int  # consecutive control steps the object has been delivered, this one included
+    success: bool
+
+
+def box_distance(points: np.ndarray, center: np.ndarray, rotation: np.ndarray, half: np.ndarray) -> np.ndarray:
+    """Distance (m) of each point (N, 3), world, from the oriented box ``center`` (3,), ``rotation``
+    (3, 3, box to world), ``half`` extents (3,); 0 inside."""
+    local = (np.atleast_2d(points) - center) @ rotation
+    return np.linalg.norm(np.maximum(np.abs(local) - half, 0.0), axis=1)
+
+
+def two_hand_handover_check(
+    data: mujoco.MjData,
+    object_body: int,
+    object_geoms: np.ndarray,
+    object_half: np.ndarray,
+    robot_hand_geoms: np.ndarray,
+    robot_palm_sites: np.ndarray,
+    surgeon_hands: tuple[np.ndarray, np.ndarray],
+    surgeon_geoms: np.ndarray,
+    zone: HandoverZone,
+    violated: bool,
+    held_before: int = 0,
+) -> TwoHandHandoverCheck:
+    """The two-hand handover's success: the object lies on both of the surgeon's hands (``surgeon_hands``:
+    each hand's geoms; it may also lean on the forearms, nothing else) inside the zone, the robot's
+    hands have let go and retracted (their palm sites ``robot_palm_sites``, ids, at least
+    :data:`RETRACT_CLEARANCE` from the object's bounding box of half extents ``object_half``, m, in the
+    object body's frame), the robot never entered Ω_op beyond the corridor, and all this has held for
+    :data:`HANDOVER_HOLD_STEPS` control steps, as :func:`handover_check`."""
+    in_zone = bool(zone.contains(data.xpos[object_body]))
+    partners = contact_partners(data, object_geoms)
+    on_both = all(bool(np.isin(partners, hand).any()) for hand in surgeon_hands)
+    released, others = _released_and_others(partners, robot_hand_geoms, surgeon_geoms)
+    rotation = data.xmat[object_body].reshape(3, 3)
+    gaps = box_distance(data.site_xpos[robot_palm_sites], data.xpos[object_body], rotation, object_half)
+    retracted = bool(np.all(gaps >= RETRACT_CLEARANCE))
+    delivered = in_zone and on_both and released and retracted and others == 0 and not violated
+    held = held_before + 1 if delivered else 0
+    return TwoHandHandoverCheck(
+        in_zone, on_both, released, retracted, others, violated, held, held >= HANDOVER_HOLD_STEPS
+    )
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,9 @@ Every task starts the robot at a fixed-base station (pelvis held, see
 - ``HandoverEnv`` (``handover``): the robot stands outside Ω_op facing the surgeon, holding the
   object; the surgeon turns and holds the right hand out palm-up in the handover zone. Success: the
   object lies on the surgeon's hand inside the zone, the robot's hand has let go, and no robot body
-  has entered Ω_op outside the handover corridor during the episode.
+  has entered Ω_op outside the handover corridor during the episode. A two-hand class is carried in
+  both hands and received in both of the surgeon's hands, side by side; it also needs the robot's
+  palms retracted from it.
 
 The whole-workflow environment is :mod:`roboassist_vla.envs.workflow`.
 """
@@ -37,16 +39,18 @@ from roboassist_vla.envs.predicates import (
     GraspCheck,
     HandoverCheck,
     PlaceCheck,
+    TwoHandHandoverCheck,
     grasp_check,
     handover_check,
     omega_violation,
     place_check,
+    two_hand_handover_check,
 )
 from roboassist_vla.envs.registration import task_arms
 from roboassist_vla.envs.two_hand_start import TWO_HAND_CARRY_POINT, TwoHandHeldStart, TwoHandStart
 from roboassist_vla.sim.exceptions import ConfigError
 from roboassist_vla.sim.scene import objects as scene_objects
-from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES
+from roboassist_vla.sim.scene.objects import OBJECT_CLASS_NAMES, bounding_half_extents
 from roboassist_vla.sim.scene.operating_room import (
     RIGHT_HAND_REACH,
     Station,
@@ -268,30 +272,48 @@ class PlaceEnv(_HeldObjectEnv):
 
 class HandoverEnv(_HeldObjectEnv):
     """Deliver the held object into the surgeon's extended hand without entering Ω_op beyond the
-    handover corridor."""
+    handover corridor. A two-hand class is carried in both hands (the action drives both arms; ``arms``
+    is then ``"both"`` or ``None``) and received in both of the surgeon's hands, held out side by side
+    (:func:`~roboassist_vla.sim.scene.surgeon.receiving_pose`); it is delivered once it lies on both
+    and the robot's hands have let go and retracted (:func:`two_hand_handover_check`)."""
 
     task = "handover"
+    TWO_HAND = True
     # The robot's reach point stops this far short of the zone centre (m), on the robot's side.
     STANDOFF = 0.08
+    # The same for the two-hand carry point (TWO_HAND_CARRY_POINT), m.
+    TWO_HAND_STANDOFF = 0.08
 
     def __init__(self, object_class: str = "gauze", **kwargs: Any) -> None:
         super().__init__(object_class, **kwargs)
         self.task_description = f"Hand the {object_class.replace('_', ' ')} to the surgeon."
+        self.receiving_hands = 2 if self.two_hand else 1
         self._violated = False
         self._held_steps = 0
+        if self.two_hand:
+            m, hands = self.model, self._in_hand.hands.hands
+            self._palm_sites = np.array([m.site(hands[s].palm_site).id for s in self.layout.sides])
+            self._held_half = bounding_half_extents(scene_objects.object_class(object_class))
 
     def _surgeon_script(self, sample: EpisodeSample, rng: np.random.Generator) -> SurgeonScript:
         return handover_script(
-            self.scene.config.surgeon.handover_turn, start=0.0, base=sample.surgeon_working
-        )
+            self.scene.config.surgeon.handover_turn, start=0.0, base=sample.surgeon_working,
+            hands=self.receiving_hands,
+        )  # fmt: skip
 
     def _station(self, sample: EpisodeSample) -> Station:
-        zone = self.surgeon.handover_zone()
+        zone = self.surgeon.handover_zone(self.receiving_hands)
         heading = np.array([math.cos(zone.yaw), math.sin(zone.yaw)])
+        yaw = zone.yaw + math.pi
+        if self.two_hand:
+            target = np.asarray(zone.center[:2]) + heading * self.TWO_HAND_STANDOFF
+            return _station_bringing(TWO_HAND_CARRY_POINT, target, yaw)
         target = np.asarray(zone.center[:2]) + heading * self.STANDOFF
-        return _station_over(target, zone.yaw + math.pi, self.layout.primary_side)
+        return _station_over(target, yaw, self.layout.primary_side)
 
     def _after_reset(self, sample: EpisodeSample) -> None:
+        if self.two_hand:  # the zone around both palms (the base reset set the one-hand zone)
+            self.zone = self.surgeon.handover_zone(2)
         super()._after_reset(sample)
         self._violated = False
         self._held_steps = 0
@@ -300,13 +322,19 @@ class HandoverEnv(_HeldObjectEnv):
         self._violated |= omega_violation(self.omega, self.zone, self.data.xpos[self._robot_bodies])
         self._held_steps = self._delivery(self._held_steps).held_steps
 
-    def _check(self) -> HandoverCheck:
+    def _check(self) -> HandoverCheck | TwoHandHandoverCheck:
         # The count was advanced by this step's _after_step; re-evaluate the state with the count
         # up to the previous step, which gives the same record.
         return self._delivery(max(self._held_steps - 1, 0))
 
-    def _delivery(self, held_before: int) -> HandoverCheck:
+    def _delivery(self, held_before: int) -> HandoverCheck | TwoHandHandoverCheck:
         body, geoms = self.object_ids(self.held)
+        if self.two_hand:
+            surgeon_hands = (self.surgeon_hand_geoms["left"], self.surgeon_hand_geoms["right"])
+            return two_hand_handover_check(
+                self.data, body, geoms, self._held_half, self.holding_geoms(), self._palm_sites,
+                surgeon_hands, self.surgeon_geoms, self.zone, self._violated, held_before,
+            )  # fmt: skip
         return handover_check(
             self.data, body, geoms, self.hand_geoms(), self.surgeon_hand_geoms["right"], self.surgeon_geoms,
             self.zone, self._violated, held_before,

@@ -315,9 +315,9 @@ def _part_volume(part: Part) -> float:
     raise ConfigError("objects.part.type", part.type, "box, cylinder or sphere")
 
 
-def footprint_half_extents(cls: ObjectClass) -> tuple[float, float]:
-    """Half extents (m) along the object frame's x and y of the box that holds every part's floor
-    projection (cylinders and spheres counted as their bounding boxes)."""
+def bounding_half_extents(cls: ObjectClass) -> np.ndarray:
+    """Half extents (m) along the object frame's axes of the box centred on its origin that holds every
+    part (cylinders and spheres counted as their bounding boxes)."""
     corners = []
     for part in cls.parts:
         s = part.size
@@ -329,8 +329,14 @@ def footprint_half_extents(cls: ObjectClass) -> tuple[float, float]:
         rot = np.zeros(9)
         mujoco.mju_quat2Mat(rot, np.asarray(part.quat, dtype=float))
         extent = np.abs(rot.reshape(3, 3)) @ np.asarray(half[:3], dtype=float)
-        corners.append(np.abs(np.asarray(part.pos[:2])) + extent[:2])
-    hx, hy = np.max(corners, axis=0)
+        corners.append(np.abs(np.asarray(part.pos[:3])) + extent)
+    return np.max(corners, axis=0)
+
+
+def footprint_half_extents(cls: ObjectClass) -> tuple[float, float]:
+    """Half extents (m) along the object frame's x and y of the box that holds every part's floor
+    projection (:func:`bounding_half_extents`)."""
+    hx, hy, _ = bounding_half_extents(cls)
     return float(hx), float(hy)
 
 
