@@ -22,15 +22,16 @@ from collections import Counter
 from concurrent.futures import ProcessPoolExecutor
 
 import roboassist_vla.sim  # noqa: F401  (MUJOCO_GL before mujoco is imported)
-from roboassist_vla.data.experts import HandoverExpert, RolloutResult, ScriptedExpert, run_expert_episode
+from roboassist_vla.data.experts import RolloutResult, ScriptedExpert, run_expert_episode
+from roboassist_vla.data.experts.bimanual_handover import handover_expert
 from roboassist_vla.data.experts.bimanual_place import place_expert
 from roboassist_vla.envs.in_hand import IN_HAND_CLASSES, start_kind
 from roboassist_vla.envs.registration import EPISODE_STEPS
 from roboassist_vla.envs.tasks import HandoverEnv, PlaceEnv
 from roboassist_vla.eval.statistics import wilson_interval
 
-# task -> (env class, expert class or factory: place picks the two-hand expert for a two-hand class)
-TASKS = {"place": (PlaceEnv, place_expert), "handover": (HandoverEnv, HandoverExpert)}
+# task -> (env class, expert factory: the two-hand expert for a two-hand class)
+TASKS = {"place": (PlaceEnv, place_expert), "handover": (HandoverEnv, handover_expert)}
 
 
 # Per worker process: one environment and expert per (task, class), built on first use.

@@ -151,7 +151,9 @@ class TwoHandHandoverCheck:
     success: bool
 
 
-def box_distance(points: np.ndarray, center: np.ndarray, rotation: np.ndarray, half: np.ndarray) -> np.ndarray:
+def box_distance(
+    points: np.ndarray, center: np.ndarray, rotation: np.ndarray, half: np.ndarray
+) -> np.ndarray:
     """Distance (m) of each point (N, 3), world, from the oriented box ``center`` (3,), ``rotation``
     (3, 3, box to world), ``half`` extents (3,); 0 inside."""
     local = (np.atleast_2d(points) - center) @ rotation

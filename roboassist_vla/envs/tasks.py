@@ -281,8 +281,11 @@ class HandoverEnv(_HeldObjectEnv):
     TWO_HAND = True
     # The robot's reach point stops this far short of the zone centre (m), on the robot's side.
     STANDOFF = 0.08
-    # The same for the two-hand carry point (TWO_HAND_CARRY_POINT), m.
-    TWO_HAND_STANDOFF = 0.08
+    # The zone centre lies this far (m) beyond the two-hand carry point (TWO_HAND_CARRY_POINT, 0.35 m
+    # ahead of the pelvis): the object, raised to the surgeon's palms (~0.35 m above the pelvis), is then
+    # within the arms' reach over them (IK: the box up to ~0.43 m ahead at that height, the drape
+    # ~0.42 m) and, pulled back 0.17 m to rise in front of their fingertips, clear of the robot's chest.
+    TWO_HAND_STANDOFF = 0.07
 
     def __init__(self, object_class: str = "gauze", **kwargs: Any) -> None:
         super().__init__(object_class, **kwargs)

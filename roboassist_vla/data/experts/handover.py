@@ -63,10 +63,12 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import mink
 import numpy as np
 
+from roboassist_vla.control.robot_frame import robot_frame_pose
 from roboassist_vla.data.experts.held_object import HeldObjectExpert, ReleaseTiming
 from roboassist_vla.data.experts.palm_tracker import PalmOffer, PalmTracker
 
 if TYPE_CHECKING:
+    from roboassist_vla.envs.base import RoboAssistEnv
     from roboassist_vla.envs.tasks import HandoverEnv
 
 # Grasped classes handed lying across the surgeon's palm (see the module doc). Handed upright by this
@@ -75,6 +77,34 @@ if TYPE_CHECKING:
 LYING_CLASSES: tuple[str, ...] = ("bottle", "blue_capped_cup")
 # Palm-start classes laid on the surgeon's palm on an edge and then laid back flat (see the module doc).
 LAID_CLASSES: tuple[str, ...] = ("gauze",)
+
+
+def corridor_toward_robot(env: RoboAssistEnv) -> np.ndarray:
+    """Unit vector along ``env.zone``'s corridor from the zone toward the robot, robot frame."""
+    yaw = env.zone.yaw
+    world = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+    inverse = robot_frame_pose(env.data).inverse()
+    rot = inverse.apply(world) - inverse.apply(np.zeros(3))
+    return rot / np.linalg.norm(rot)
+
+
+def read_surgeon_palm(env: RoboAssistEnv, side: str, tracker: PalmTracker) -> None:
+    """One perception reading of the surgeon's ``side`` palm into ``tracker`` (the live site pose and
+    whether it is inside ``env.zone``; privileged)."""
+    site = env.data.site(env.scene.surgeon.palm_sites[side])
+    position = np.asarray(site.xpos, dtype=float)
+    normal = np.asarray(site.xmat, dtype=float).reshape(3, 3)[:, 0]
+    tracker.update(float(env.data.time), position, normal, bool(env.zone.contains(position)))
+
+
+def rise_first(now: np.ndarray, goal: np.ndarray, below: float, align: float) -> np.ndarray:
+    """The way up to ``goal`` from an object at ``now`` (robot frame, m) in two legs, horizontal first:
+    ``goal``, or, while the object is more than ``below`` below it and more than ``align`` off it
+    horizontally, the point of ``goal``'s vertical at the object's own height."""
+    off = float(np.linalg.norm(goal[:2] - now[:2]))
+    if goal[2] - now[2] > below and off > align:
+        return np.array([goal[0], goal[1], now[2]])
+    return goal
 
 
 class HandoverExpert(HeldObjectExpert):
@@ -152,10 +182,7 @@ class HandoverExpert(HeldObjectExpert):
     # ------------------------------------------------------------------------------------ geometry
     def toward_robot(self) -> np.ndarray:
         """Unit vector along the corridor from the zone toward the robot, robot frame."""
-        yaw = self.env.zone.yaw
-        world = np.array([math.cos(yaw), math.sin(yaw), 0.0])
-        rot = self.to_robot(world) - self.to_robot(np.zeros(3))
-        return rot / np.linalg.norm(rot)
+        return corridor_toward_robot(self.env)
 
     def surgeon_palm(self, live: bool) -> np.ndarray:
         """The surgeon's right palm surface centre, robot frame: live (its last reading) or expected
@@ -175,11 +202,7 @@ class HandoverExpert(HeldObjectExpert):
 
     def read_palm(self) -> None:
         """One perception reading of the surgeon's right palm (the live site pose, privileged)."""
-        env = self.env
-        site = env.data.site(env.scene.surgeon.palm_sites["right"])
-        position = np.asarray(site.xpos, dtype=float)
-        normal = np.asarray(site.xmat, dtype=float).reshape(3, 3)[:, 0]
-        self.tracker.update(float(env.data.time), position, normal, bool(env.zone.contains(position)))
+        read_surgeon_palm(self.env, "right", self.tracker)
 
     def receiving_point(self) -> np.ndarray:
         """Where on the surgeon's live palm the object goes (its surface, robot frame, m)."""
@@ -288,11 +311,7 @@ class HandoverExpert(HeldObjectExpert):
         """``goal`` (robot frame, m), or, while the object is more than :attr:`RISE_BELOW` below it and
         more than :attr:`RISE_ALIGN` off it horizontally, the point of ``goal``'s vertical at the
         object's own height (see the constants)."""
-        now = self.object_pose(info).translation()
-        off = float(np.linalg.norm(goal[:2] - now[:2]))
-        if goal[2] - now[2] > self.RISE_BELOW and off > self.RISE_ALIGN:
-            return np.array([goal[0], goal[1], now[2]])
-        return goal
+        return rise_first(self.object_pose(info).translation(), goal, self.RISE_BELOW, self.RISE_ALIGN)
 
     def _set_lying_goal(self, info: dict[str, Any]) -> None:
         if self._lying_rotation is None:

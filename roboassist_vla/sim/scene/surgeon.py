@@ -555,8 +555,8 @@ class Surgeon:
     def handover_zone(self, hands: int = 1) -> HandoverZone:
         """The box around the receiving palm (the surgeon turned by ``handover_turn``, right hand out;
         ``hands=2``: around the midpoint of both palms held out side by side), and the corridor from
-        the zone's robot side to the surgeon's body (``hands=2``: :attr:`SurgeonConfig.two_hand_corridor_width`
-        wide, for the robot's two hands at the object's ends)."""
+        the zone's robot side to the surgeon's body (``hands=2``: ``two_hand_corridor_width`` wide, for
+        the robot's two hands at the object's ends)."""
         receiving = receiving_pose(SurgeonPose(self.cfg.handover_turn, WORKING.left, WORKING.right), hands)
         if hands == 1:
             palm, _ = self.palm_pose(receiving)
