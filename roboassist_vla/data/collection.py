@@ -19,8 +19,9 @@ source episode ``i mod n`` to seed ``seed + i``; its sidecar record names the so
 (:mod:`roboassist_vla.data.teleop_source`): success, the cap or the operator's *save* ends an episode,
 *discard* records the same seed again, *stop* ends the run keeping everything saved.
 
-Experts are imported lazily (``PlaceExpert`` / ``HandoverExpert`` plug in by existing as
-``roboassist_vla.data.experts.place`` / ``.handover``); a missing one is a one-line error.
+Experts are imported lazily (the per-class factories ``place_expert`` / ``handover_expert`` of
+``roboassist_vla.data.experts.bimanual_place`` / ``.bimanual_handover``); a missing one is a one-line
+error.
 """
 
 from __future__ import annotations
@@ -63,7 +64,7 @@ REPO_NAMESPACE = "roboassist"
 SKILL_BINDINGS: dict[str, tuple[str, str, str]] = {
     "grasp": ("GraspEnv", "roboassist_vla.data.experts.grasp_experts", "grasp_expert"),
     "place": ("PlaceEnv", "roboassist_vla.data.experts.bimanual_place", "place_expert"),
-    "handover": ("HandoverEnv", "roboassist_vla.data.experts.handover", "HandoverExpert"),
+    "handover": ("HandoverEnv", "roboassist_vla.data.experts.bimanual_handover", "handover_expert"),
 }
 
 
@@ -155,15 +156,15 @@ def validate(cfg: RecordConfig, prefix: str = "") -> None:
 
 
 def repo_id(skill: str, object_class: str | None) -> str:
-    """``roboassist/grasp_<object>`` for grasp, ``roboassist/place_two_hand`` for a place of a two-hand
-    class (its 26-dim actions and states can't share a dataset with the one-hand places),
+    """``roboassist/grasp_<object>`` for grasp, ``roboassist/<skill>_two_hand`` for a place or handover
+    of a two-hand class (its 26-dim actions and states can't share a dataset with the one-hand ones),
     ``roboassist/<skill>`` otherwise."""
     from roboassist_vla.sim.scene.objects import OBJECT_CLASSES
 
     name = f"grasp_{object_class}" if skill == "grasp" else skill
     cls = OBJECT_CLASSES.get(object_class or "")
-    if skill == "place" and cls is not None and cls.hands == 2:
-        name = "place_two_hand"
+    if skill in ("place", "handover") and cls is not None and cls.hands == 2:
+        name = f"{skill}_two_hand"
     return f"{REPO_NAMESPACE}/{name}"
 
 
@@ -173,14 +174,14 @@ def dataset_root(cfg: RecordConfig) -> Path:
 
 def skill_layout(cfg: RecordConfig) -> ActionLayout:
     """The action/state layout of the skill's environment for ``cfg.object``: right arm + hand (the
-    per-skill tasks' default), both arms for a grasp or place of a two-hand class (the aluminium box,
-    the surgical drape)."""
+    per-skill tasks' default), both arms for a grasp, place or handover of a two-hand class (the
+    aluminium box, the surgical drape)."""
     from roboassist_vla.envs.layout import ActionLayout
     from roboassist_vla.envs.tasks import grasp_arms, place_arms
 
     if cfg.skill == "grasp" and cfg.object is not None:
         return ActionLayout(grasp_arms(cfg.object))
-    if cfg.skill == "place" and cfg.object is not None:
+    if cfg.skill in ("place", "handover") and cfg.object is not None:
         return ActionLayout(place_arms(cfg.object))
     return ActionLayout()
 

@@ -96,8 +96,9 @@ def grasp_arms(object_class: str) -> ArmSelection:
 
 
 def place_arms(object_class: str) -> ArmSelection:
-    """The arms :class:`PlaceEnv` drives for ``object_class`` by default: both for a two-hand class
-    (the ``place`` task id names no object, so the arms follow the class)."""
+    """The arms :class:`PlaceEnv` (and :class:`HandoverEnv`) drives for ``object_class`` by default: both
+    for a two-hand class (the ``place`` and ``handover`` task ids name no object, so the arms follow the
+    class)."""
     return "both" if scene_objects.object_class(object_class, "env.object_class").hands == 2 else "right"
 
 

@@ -33,7 +33,7 @@ control steps, robot frame (:mod:`~roboassist_vla.control.robot_frame`).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
@@ -41,7 +41,7 @@ from roboassist_vla.control import PalmTarget
 from roboassist_vla.control.robot_frame import in_robot_frame, robot_frame_pose
 from roboassist_vla.data.experts.arm_script import GraspTiming
 from roboassist_vla.data.experts.base import ScriptedExpert
-from roboassist_vla.data.experts.bimanual_place import RETRACT_UP, BimanualPlaceExpert
+from roboassist_vla.data.experts.bimanual_place import BimanualPlaceExpert
 from roboassist_vla.data.experts.handover import (
     HandoverExpert,
     corridor_toward_robot,
@@ -49,10 +49,21 @@ from roboassist_vla.data.experts.handover import (
     rise_first,
 )
 from roboassist_vla.data.experts.palm_tracker import PalmOffer, PalmTracker
-from roboassist_vla.grasping.bimanual_styles import SIDES
+from roboassist_vla.grasping.bimanual_styles import CARRY_POSTURE, SIDES
 
 if TYPE_CHECKING:
     from roboassist_vla.envs.tasks import HandoverEnv
+
+
+# The arm posture the IK is pulled toward: the carry posture with the elbows out. Raised to the
+# surgeon's palms and reaching over them, the carry posture's elbows came in against the object's near
+# face (the box's and the drape's), pushed it about in the hands and, after the release, off the palms.
+HANDOVER_ELBOWS_OUT = 0.6  # rad of shoulder roll away from the body, each side
+HANDOVER_POSTURE: dict[str, float] = {
+    **CARRY_POSTURE,
+    "left_shoulder_roll_joint": CARRY_POSTURE["left_shoulder_roll_joint"] + HANDOVER_ELBOWS_OUT,
+    "right_shoulder_roll_joint": CARRY_POSTURE["right_shoulder_roll_joint"] - HANDOVER_ELBOWS_OUT,
+}
 
 
 class BimanualHandoverExpert(BimanualPlaceExpert):
@@ -68,13 +79,16 @@ class BimanualHandoverExpert(BimanualPlaceExpert):
     # Phases whose goal follows the live palms: re-aimed every control step.
     TRACKING = ("approach", "wait", "over", "lower")
     # The standoff, m short of the palms' midpoint along the corridor: the object's far face (9.3 cm from
-    # its middle) stays ~1.3 cm short of the surgeon's curled fingertips (their lip 7.3 cm from the palm
-    # centre at its outer ends) while it rises in front of them; the arms reach no higher at 0.24 m
-    # ahead of the pelvis (IK: the box 0.4 cm short at 0.42 m up, 1.6 cm at 0.22 m ahead).
-    WAIT_DISTANCE = 0.18
-    # m between the object's underside and the surgeon's palm surfaces while moving over them: clear of
-    # the curled fingertips' lip (1.9 cm above the palm).
-    OVER_CLEARANCE = 0.04
+    # its middle) stays ~3.3 cm short of the surgeon's curled fingertips (their lip 7.3 cm from the palm
+    # centre at its outer ends) while it rises in front of them, less the palms' 2-3 cm forward drift on the
+    # way up; the arms reach no higher at 0.22 m
+    # ahead of the pelvis (IK: the box 0.4 cm short at 0.42 m up at 0.25 m, 1.6 cm at 0.22 m).
+    WAIT_DISTANCE = 0.2
+    # m between the object's underside and the surgeon's palm surfaces while moving over them, by class:
+    # clear of the curled fingertips' lip (1.9 cm above the palm). The squeezed drape hangs nose-down by
+    # 7-11 deg (its far lower edge ~1.5 cm below its middle's underside): at 4 cm that edge caught the
+    # lips, and the drape rode up out of the palms (seed 3).
+    OVER_CLEARANCE: ClassVar[dict[str, float]] = {"aluminum_box": 0.04, "surgical_drape": 0.065}
     # The approach pulls the object back to below the standoff first, then lifts it (rising on the
     # diagonal, the box's far top edge met the surgeon's fingertips from below): while it is more than
     # RISE_BELOW (m) below the standoff and more than RISE_ALIGN (m) off it horizontally.
@@ -83,7 +97,10 @@ class BimanualHandoverExpert(BimanualPlaceExpert):
     # m below the palm surfaces the object is aimed at in ``lower``: the surgeon's hands stop it first.
     LOWER_PRESS = 0.02
     TOUCH_STEPS = 2  # control steps both hands must have touched the object before the release
-    BACK_OUT = 0.1  # m back along the corridor while retracting
+    # m back along the corridor and up while retracting: the palm sites, 5 cm out beyond the ends after
+    # the withdrawal, end >= 8 cm from the object's bounding box (RETRACT_CLEARANCE is 6 cm).
+    BACK_OUT = 0.15
+    RETRACT_UP = 0.1
     APPROACH_STEPS = 90  # the approach's time limit, from when it starts to move (as the one-hand's)
     WAIT_EXTRA = (0, 7)  # seeded extra dwell in ``wait`` (min, max), steps
     ARRIVE_STEPS = 10  # see :meth:`_arrived`
@@ -93,12 +110,14 @@ class BimanualHandoverExpert(BimanualPlaceExpert):
     ) -> None:
         self.trackers = {side: PalmTracker(offer) for side in SIDES}
         super().__init__(env, timing)  # type: ignore[arg-type]
+        self.ik.rest_pose = dict(HANDOVER_POSTURE)
 
     def _on_reset(self) -> None:
         super()._on_reset()
         self._wait_extra = int(self.rng.integers(self.WAIT_EXTRA[0], self.WAIT_EXTRA[1] + 1))
         self._touch_steps = 0
         self._at_goal_steps = 0
+        self._rising = False  # the approach's second leg, up to the standoff, has begun
         self._reference: tuple[dict[str, tuple[np.ndarray, np.ndarray]], np.ndarray] | None = None
         for tracker in self.trackers.values():
             tracker.reset()
@@ -114,8 +133,10 @@ class BimanualHandoverExpert(BimanualPlaceExpert):
 
     @property
     def holding_back(self) -> bool:
-        """Until the palms have first been offered the approach keeps the arms where they are (as the
-        one-hand expert's :attr:`~HandoverExpert.holding_back`)."""
+        """Until the palms have first been offered the approach only pulls the object back toward the
+        robot, away from the surgeon, at its height (the one-hand expert's
+        :attr:`~HandoverExpert.holding_back` keeps the arm still: its way to the standoff leads toward
+        the hand); the rise to the standoff waits for the offer."""
         return self.phase == "approach" and any(t.last_offered is None for t in self.trackers.values())
 
     def surgeon_palms(self) -> np.ndarray:
@@ -162,15 +183,21 @@ class BimanualHandoverExpert(BimanualPlaceExpert):
     def _set_goal(self, info: dict[str, Any]) -> None:
         phase = self.phase
         if phase in self.TRACKING:
-            if self.holding_back:
-                return
             self.arm.cfg.max_speed = self.timing.speed * self._speed_scale
             if phase in ("approach", "wait"):
                 now = in_robot_frame(self.env.data, info["object_poses"][self.env.held]).translation()
-                standoff = self.object_point(self.OVER_CLEARANCE, self.WAIT_DISTANCE)
-                self._move_object_to(info, rise_first(now, standoff, self.RISE_BELOW, self.RISE_ALIGN))
+                standoff = self.object_point(self.OVER_CLEARANCE[self.env.held], self.WAIT_DISTANCE)
+                goal = (
+                    standoff if self._rising else rise_first(now, standoff, self.RISE_BELOW, self.RISE_ALIGN)
+                )
+                if goal is standoff and self.holding_back:
+                    return  # pulled back below the standoff: the rise waits for the offered palms
+                # Once rising, it stays on the standoff: the loaded palms drift 2-3 cm forward on the
+                # way up, and going back to the first leg there stopped the rise at that height.
+                self._rising = goal is standoff
+                self._move_object_to(info, goal)
             elif phase == "over":
-                self._move_object_to(info, self.object_point(self.OVER_CLEARANCE))
+                self._move_object_to(info, self.object_point(self.OVER_CLEARANCE[self.env.held]))
             else:
                 self.arm.cfg.max_speed = self.style.lift_speed * self._speed_scale
                 self._move_object_to(info, self.object_point(-self.LOWER_PRESS))
@@ -182,7 +209,7 @@ class BimanualHandoverExpert(BimanualPlaceExpert):
             qpos = self._commanded_qpos()
             self.arm.cfg.max_speed = self.timing.speed * self._speed_scale
             for side in SIDES:
-                self.arm.move_by(qpos, side, toward + np.array([0.0, 0.0, RETRACT_UP]))  # type: ignore[arg-type]
+                self.arm.move_by(qpos, side, toward + np.array([0.0, 0.0, self.RETRACT_UP]))  # type: ignore[arg-type]
             self._goal_set = True
         else:  # release, withdraw: as the two-hand place
             super()._set_goal(info)
