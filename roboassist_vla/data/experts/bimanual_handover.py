@@ -11,8 +11,9 @@ and withdrawal); the surgeon's palms are read as by the one-hand
 :class:`~roboassist_vla.data.experts.palm_tracker.PalmTracker` per hand: the pair is *offered* when both
 are, *withdrawn* when either is), with its hold-back and going back:
 
-1. ``approach``: held in the carry pose until the palms are first offered; then the object back to
-   below the standoff and up to it (:attr:`BimanualHandoverExpert.RISE_BELOW`): the standoff lies
+1. ``approach``: the object back toward the robot at its height, to below the standoff (already while
+   the palms are being held out: away from the surgeon), then, once they are offered, up to the
+   standoff (:attr:`BimanualHandoverExpert.RISE_BELOW`): the standoff lies
    :attr:`BimanualHandoverExpert.WAIT_DISTANCE` short of the palms' midpoint on the robot's side and
    :attr:`BimanualHandoverExpert.OVER_CLEARANCE` above their surfaces, so that the 18 cm deep object
    rises in front of the surgeon's fingertips, not under them.
@@ -58,6 +59,8 @@ if TYPE_CHECKING:
 # The arm posture the IK is pulled toward: the carry posture with the elbows out. Raised to the
 # surgeon's palms and reaching over them, the carry posture's elbows came in against the object's near
 # face (the box's and the drape's), pushed it about in the hands and, after the release, off the palms.
+# Drape, seeds 0-9, still handed over after the retract: 3/10 with the carry posture, 5/10 at 0.35 rad,
+# 7/10 at 0.6, 3/10 at 0.9 (the arms then lost reach over the palms).
 HANDOVER_ELBOWS_OUT = 0.6  # rad of shoulder roll away from the body, each side
 HANDOVER_POSTURE: dict[str, float] = {
     **CARRY_POSTURE,
@@ -80,9 +83,9 @@ class BimanualHandoverExpert(BimanualPlaceExpert):
     TRACKING = ("approach", "wait", "over", "lower")
     # The standoff, m short of the palms' midpoint along the corridor: the object's far face (9.3 cm from
     # its middle) stays ~3.3 cm short of the surgeon's curled fingertips (their lip 7.3 cm from the palm
-    # centre at its outer ends) while it rises in front of them, less the palms' 2-3 cm forward drift on the
-    # way up; the arms reach no higher at 0.22 m
-    # ahead of the pelvis (IK: the box 0.4 cm short at 0.42 m up at 0.25 m, 1.6 cm at 0.22 m).
+    # centre at its outer ends) while it rises in front of them, less the palms' 2-3 cm forward drift on
+    # the way up. The arms reach no higher this close to the body (IK, box held at 0.42 m above the
+    # pelvis: 0.4 cm short 0.25 m ahead, 1.6 cm short 0.22 m ahead).
     WAIT_DISTANCE = 0.2
     # m between the object's underside and the surgeon's palm surfaces while moving over them, by class:
     # clear of the curled fingertips' lip (1.9 cm above the palm). The squeezed drape hangs nose-down by
@@ -94,6 +97,10 @@ class BimanualHandoverExpert(BimanualPlaceExpert):
     # RISE_BELOW (m) below the standoff and more than RISE_ALIGN (m) off it horizontally.
     RISE_BELOW = 0.03
     RISE_ALIGN = 0.02
+    # m/s of the approach, by class. Pulled back and raised at 0.3 m/s the squeezed drape turned nose-down
+    # in the palms by 20-29 deg (4 deg at the start), its far edge then 4-5 cm low, under the fingertips'
+    # lip; at 0.12 m/s it stays within ~10 deg.
+    APPROACH_SPEED: ClassVar[dict[str, float]] = {"aluminum_box": 0.3, "surgical_drape": 0.12}
     # m below the palm surfaces the object is aimed at in ``lower``: the surgeon's hands stop it first.
     LOWER_PRESS = 0.02
     TOUCH_STEPS = 2  # control steps both hands must have touched the object before the release
@@ -195,6 +202,7 @@ class BimanualHandoverExpert(BimanualPlaceExpert):
                 # Once rising, it stays on the standoff: the loaded palms drift 2-3 cm forward on the
                 # way up, and going back to the first leg there stopped the rise at that height.
                 self._rising = goal is standoff
+                self.arm.cfg.max_speed = self.APPROACH_SPEED[self.env.held] * self._speed_scale
                 self._move_object_to(info, goal)
             elif phase == "over":
                 self._move_object_to(info, self.object_point(self.OVER_CLEARANCE[self.env.held]))

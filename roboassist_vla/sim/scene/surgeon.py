@@ -77,11 +77,14 @@ _WORK_ARM_RIGHT = ArmPose(yaw=0.35, flex=0.75, elbow=0.85, roll=-1.2)
 WORKING = SurgeonPose(0.0, left=_mirror(_WORK_ARM_RIGHT), right=_WORK_ARM_RIGHT)
 # The right arm held out forward, forearm level and palm up at ~1.1 m, to receive an object.
 RECEIVING_ARM = ArmPose(yaw=-0.1, flex=0.35, elbow=1.2, roll=0.0)
-# The right arm of a two-hand receipt (the left mirrors it): as RECEIVING_ARM, swung in toward the
-# midline so that the two palms lie side by side, their centres 7.5 cm either side of it (at ~0.40 m
-# ahead, ~1.14 m high): a two-hand object (the box's 30 cm body, the drape's 25 cm) rests across both
-# palms, clear of the robot's hands at its ends (the box's handles, the drape's end faces at 12.5 cm).
-RECEIVING_ARM_TWO_HAND = ArmPose(yaw=0.3, flex=0.35, elbow=1.2, roll=0.0)
+# The right arm of a two-hand receipt (the left mirrors it), as a tray is taken: the upper arm hanging,
+# the forearm forward and 0.15 rad down from level, swung in so that the two palms lie side by side,
+# their centres 7.6 cm either side of the midline, ~0.31 m ahead and ~1.08 m high (palms tilted 0.15 rad
+# toward the giver, the curled fingertips lowest). A two-hand object (the box's 30 cm body, the drape's
+# 25 cm) rests across both palms, clear of the robot's hands at its ends. The one-hand receiving arm,
+# mirrored and swung in, held the palms 6 cm higher: above the reach of the G1's loaded arms for the
+# taller surgeons (the drape slipped out of the squeeze at the top of it).
+RECEIVING_ARM_TWO_HAND = ArmPose(yaw=0.38, flex=0.05, elbow=1.37, roll=0.0)
 # An arm swung out sideways at shoulder height, into the space next to the surgeon.
 REACHING_ARM = ArmPose(yaw=-1.3, flex=1.45, elbow=0.05, roll=0.0)
 ARM_RAISED = ArmPose(yaw=-0.4, flex=2.6, elbow=0.2, roll=0.0)
