@@ -134,9 +134,10 @@ def _released_and_others(
     return released, others
 
 
-# m: a two-hand handover counts once every robot palm site is this far from the object's bounding box
-# (at the grasp the sites sit 2-3 cm from it; the retract backs them off by ~0.14 m).
-RETRACT_CLEARANCE = 0.06
+# m: a two-hand handover counts once every robot palm site is this far from the object's bounding box:
+# at the grasp the sites sit 0-3 cm from it, after the palms' withdrawal out past the ends 3.4 cm (drape)
+# to 6.6 cm (box), after the retract (up and back) 9-11 cm.
+RETRACT_CLEARANCE = 0.08
 
 
 @dataclass(frozen=True)

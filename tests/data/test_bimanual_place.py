@@ -46,8 +46,8 @@ def test_a_two_hand_place_drives_both_arms_26_numbers(envs):
         validate(RecordConfig(skill="place", source="teleop", object=BOX))
     with pytest.raises(ConfigError, match=r"env\.arms"):
         PlaceEnv(BOX, arms="right", obs_type="state")
-    with pytest.raises(ConfigError, match=r"env\.object_class"):  # no two-hand handover (yet)
-        HandoverEnv(BOX, obs_type="state")
+    with pytest.raises(ConfigError, match=r"env\.arms"):  # the two-hand handover drives both arms
+        HandoverEnv(BOX, arms="right", obs_type="state")
 
 
 @pytest.mark.parametrize("name", [BOX, DRAPE])

@@ -53,8 +53,8 @@ def test_a_start_that_does_not_hold_is_refused(place_bottle):
     start.style = replace(start.style, closed=(0.0,) * 6)  # the hand never closes
     with pytest.raises(InHandStartError, match="bottle"):
         start.apply(np.random.default_rng(0))
-    with pytest.raises(ConfigError, match=r"env\.object_class"):
-        HandoverEnv("aluminum_box", obs_type="state")
+    with pytest.raises(ConfigError, match=r"env\.arms"):  # a two-hand class is handed with both
+        HandoverEnv("aluminum_box", arms="right", obs_type="state")
 
 
 @pytest.mark.parametrize("seed", [0, 1])

@@ -105,7 +105,7 @@ class BimanualHandoverExpert(BimanualPlaceExpert):
     LOWER_PRESS = 0.02
     TOUCH_STEPS = 2  # control steps both hands must have touched the object before the release
     # m back along the corridor and up while retracting: the palm sites, 5 cm out beyond the ends after
-    # the withdrawal, end >= 8 cm from the object's bounding box (RETRACT_CLEARANCE is 6 cm).
+    # the withdrawal, end 9-11 cm from the object's bounding box (the predicate's RETRACT_CLEARANCE: 8 cm).
     BACK_OUT = 0.15
     RETRACT_UP = 0.1
     APPROACH_STEPS = 90  # the approach's time limit, from when it starts to move (as the one-hand's)
