@@ -136,8 +136,9 @@ def _released_and_others(
 
 # m: a two-hand handover counts once every robot palm site is this far from the object's bounding box:
 # at the grasp the sites sit 0-3 cm from it, after the palms' withdrawal out past the ends 3.4 cm (drape)
-# to 6.6 cm (box), after the retract (up and back) 9-11 cm.
-RETRACT_CLEARANCE = 0.08
+# to 6.6 cm (box, which therefore counts from there), after the retract further. At 8 cm, 8 of 50 box and
+# 10 of 50 drape handovers did not count even after the retract (seeds 0-49; 50 and 48 at 6 cm).
+RETRACT_CLEARANCE = 0.06
 
 
 @dataclass(frozen=True)

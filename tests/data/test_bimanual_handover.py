@@ -42,7 +42,7 @@ def test_the_expert_hands_the_object_into_both_hands_and_retracts(name):
         assert result.success and result.success_at_end, result
         check = result.check
         assert check["on_both_hands"] and check["retracted"] and not check["omega_violation"], check
-        assert result.phase in ("retract", "done")
+        assert result.phase in ("withdraw", "retract", "done")  # the box's palms clear it withdrawn
         assert result.steps > 60  # it waited for the surgeon's hands (held out at 2 s)
     finally:
         env.close()

@@ -104,8 +104,9 @@ class BimanualHandoverExpert(BimanualPlaceExpert):
     # m below the palm surfaces the object is aimed at in ``lower``: the surgeon's hands stop it first.
     LOWER_PRESS = 0.02
     TOUCH_STEPS = 2  # control steps both hands must have touched the object before the release
-    # m back along the corridor and up while retracting: the palm sites, 5 cm out beyond the ends after
-    # the withdrawal, end 9-11 cm from the object's bounding box (the predicate's RETRACT_CLEARANCE: 8 cm).
+    # m back along the corridor and up while retracting, the palm sites 5 cm out beyond the ends after
+    # the withdrawal (at 0.1 m back and 0.08 m up, box seed 2's palms ended back within the predicate's
+    # RETRACT_CLEARANCE as the box settled on the surgeon's palms).
     BACK_OUT = 0.15
     RETRACT_UP = 0.1
     APPROACH_STEPS = 90  # the approach's time limit, from when it starts to move (as the one-hand's)
