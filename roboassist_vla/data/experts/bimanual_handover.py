@@ -23,7 +23,7 @@ are, *withdrawn* when either is), with its hold-back and going back:
 5. ``release``: only while the palms are offered: the box's palms go down out from under its handles,
    the drape's palms apart, the fingers open.
 6. ``withdraw``: the palms out along the object's ends' axis.
-7. ``retract``: the palms up and back along the corridor; then ``done``.
+7. ``retract``: the palms up and back along the corridor; then ``done``, holding the last command.
 
 A withdrawal during ``over`` or ``lower`` sends the expert back to ``wait``. Goals follow the live palms
 in phases 1-4: each step the palm goals are the phase's starting goals moved by how far the object's
@@ -126,6 +126,7 @@ class BimanualHandoverExpert(BimanualPlaceExpert):
         self._touch_steps = 0
         self._at_goal_steps = 0
         self._rising = False  # the approach's second leg, up to the standoff, has begun
+        self._last_action: np.ndarray | None = None
         self._reference: tuple[dict[str, tuple[np.ndarray, np.ndarray]], np.ndarray] | None = None
         for tracker in self.trackers.values():
             tracker.reset()
@@ -234,6 +235,14 @@ class BimanualHandoverExpert(BimanualPlaceExpert):
         self._goal_set, self._reference, self._at_goal_steps = False, None, 0
 
     def act(self, obs: dict[str, Any], info: dict[str, Any]) -> np.ndarray:
+        if self.done and self._last_action is not None:
+            # Retracted: hold the last command. Left stepping, the IK swung the right arm back onto the
+            # delivered drape within 11 steps (seed 23: its palm 15 cm from it to 4.5 cm in 5 steps).
+            return self._last_action
+        self._last_action = self._act(obs, info)
+        return self._last_action
+
+    def _act(self, obs: dict[str, Any], info: dict[str, Any]) -> np.ndarray:
         for side, tracker in self.trackers.items():
             read_surgeon_palm(self.env, side, tracker)
         if self.phase in ("over", "lower") and self.withdrawn:
