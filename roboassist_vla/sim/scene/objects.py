@@ -345,15 +345,20 @@ def _part_frame(part: Part) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(half[:3], dtype=float), rot.reshape(3, 3)
 
 
-def footprint_half_extents(cls: ObjectClass) -> tuple[float, float]:
-    """Half extents (m) along the object frame's x and y of the box that holds every part's floor
-    projection (cylinders and spheres counted as their bounding boxes)."""
+def bounding_half_extents(cls: ObjectClass) -> np.ndarray:
+    """Half extents (m) along the object frame's axes of the box centred on its origin that holds every
+    part (cylinders and spheres counted as their bounding boxes)."""
     corners = []
     for part in cls.parts:
         half, rot = _part_frame(part)
-        extent = np.abs(rot) @ half
-        corners.append(np.abs(np.asarray(part.pos[:2])) + extent[:2])
-    hx, hy = np.max(corners, axis=0)
+        corners.append(np.abs(np.asarray(part.pos[:3])) + np.abs(rot) @ half)
+    return np.max(corners, axis=0)
+
+
+def footprint_half_extents(cls: ObjectClass) -> tuple[float, float]:
+    """Half extents (m) along the object frame's x and y of the box that holds every part's floor
+    projection (:func:`bounding_half_extents`)."""
+    hx, hy, _ = bounding_half_extents(cls)
     return float(hx), float(hy)
 
 
