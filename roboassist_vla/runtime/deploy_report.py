@@ -10,9 +10,9 @@ from roboassist_vla.runtime.deployment import DeploymentResult
 
 # What this runtime does not do yet; printed in every report so that no reader mistakes it for done.
 MISSING = (
-    "a procedure that always completes within its budget (`bench/deploy.py --n=10`, seeds 0-9: 4/10; "
-    "the others: L3 force latches in 3 runs, the gauze's edge rake failing 3 tries in one, the "
-    "instrument flung out of its lateral pinch as the handover's arm starts in one)",
+    "a procedure that always completes within its budget (`bench/deploy.py`, seeds 0-19: 4/20; in the "
+    "others the handover arm stalls short of the surgeon's palm, L3 latches (e^O, e^F) and holds the "
+    "robot, the gauze's edge rake fails, or the instrument falls as the handover's arm starts)",
     "an instrument handover whose arm keeps its grip: from the lateral pinch's carry posture (wrist roll at "
     "its -1.97 rad limit) the IK swings the arm to another branch in the first 0.3 s and the instrument "
     "falls (traced on seed 7)",
@@ -20,8 +20,9 @@ MISSING = (
     "seeds 0-29: still held at the end 29/30 -> 22/30); the deployment's carry needs it",
     "learned skills by default: `--skills.source=learned` runs the shipped experts, most of them below "
     "90% in their own envs, so the default is the scripted experts",
-    "two-hand place and handover (drape, box): the scripted experts need the per-skill env's two-hand "
-    "held start; the skill fails with that reason",
+    "two-hand place and handover (drape, box) in the deployment: the scripted experts (handover 50/50 "
+    "each per skill) need the per-skill env's two-hand held start and the surgeon's two-hand receipt; "
+    "the skill fails with that reason",
     "left-hand manipulation: the experts use the right hand (the planner is given only that hand)",
 )
 
