@@ -31,6 +31,8 @@ from roboassist_vla.teleoperators.gamepad_ee import (
 )
 from roboassist_vla.teleoperators.keyboard_ee import KeyboardEETeleop, KeyboardEETeleopConfig, QueueKeySource
 
+from .replay import assert_replays_to_first_success
+
 BOX = "aluminum_box"
 SEED = 0
 ARGS = ["--skill=grasp", f"--object={BOX}", f"--seed={SEED}", "--episodes=1", "--cameras=[head]",
@@ -146,17 +148,7 @@ def test_a_key_scripted_box_lift_succeeds_and_replays_to_success(tmp_path):
     root = tmp_path / "roboassist" / f"grasp_{BOX}"
     assert read_episode_infos(root, 1)[0]["extra"]["ending"] == "success"
     states, actions = columns(LeRobotDataset(f"roboassist/grasp_{BOX}", root=root))
-    env = GraspEnv(BOX, obs_type="state")
-    try:
-        obs, _ = env.reset(seed=SEED)
-        success = []
-        for state, action in zip(states, actions, strict=True):
-            np.testing.assert_allclose(obs["agent_pos"], state, atol=1e-6)
-            obs, _, done, _, _ = env.step(action)
-            success.append(done)
-        assert success[-1] and not any(success[:-1])  # recorded up to the step the lift first held
-    finally:
-        env.close()
+    assert_replays_to_first_success(BOX, SEED, states, actions)
 
 
 def test_teleop_episodes_append_to_the_scripted_experts_dataset(datasets, tmp_path):

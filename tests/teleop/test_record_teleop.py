@@ -12,10 +12,11 @@ from roboassist_vla.data.collection import RecordConfig, record, skill_features
 from roboassist_vla.data.episode_log import read_episode_infos
 from roboassist_vla.data.features import feature_mismatch
 from roboassist_vla.data.instructions import instruction
-from roboassist_vla.envs.tasks import GraspEnv
 from roboassist_vla.teleoperators.episode_control import EpisodeSignal
 from roboassist_vla.teleoperators.gamepad_ee import GamepadEETeleopConfig, gamepad_signal
 from roboassist_vla.teleoperators.keyboard_ee import KeyboardEETeleop, KeyboardEETeleopConfig, QueueKeySource
+
+from .replay import assert_replays_to_first_success
 
 SEED = 2
 # Seed 2's bottle from the start pose (keys at 0.1 m/s and 0.6 rad/s, 30 fps): level the palm (i),
@@ -71,17 +72,7 @@ def test_teleop_episode_replays_to_its_states_and_success(recorded):
     # the keys moved the arm and closed the hand: 'c' drives the wrap's finger targets near their limit
     assert np.abs(actions[-1, :7] - actions[0, :7]).max() > 0.3
     assert np.all(actions[0, 7:] == 0.0) and np.all(actions[-1, 9:] > 1.0)
-    env = GraspEnv("bottle", obs_type="state")
-    try:
-        obs, _ = env.reset(seed=SEED)
-        success = []
-        for state, action in zip(states, actions, strict=True):
-            np.testing.assert_allclose(obs["agent_pos"], state, atol=1e-6)
-            obs, _, done, _, _ = env.step(action)
-            success.append(done)
-        assert success[-1] and not any(success[:-1])  # recorded up to the step the grasp first held
-    finally:
-        env.close()
+    assert_replays_to_first_success("bottle", SEED, states, actions)
 
 
 def test_episode_keys_are_signals_and_an_ended_script_stops(tmp_path):
