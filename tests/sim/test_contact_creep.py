@@ -17,12 +17,7 @@ import mujoco
 
 from roboassist_vla.sim.hands.inspire import InspireGeometry
 from roboassist_vla.sim.physics import NOSLIP_ITERATIONS, set_physics_options
-from roboassist_vla.sim.scene.objects import (
-    STIFF_CONTACT_SOLIMP,
-    STIFF_CONTACT_SOLMIX,
-    STIFF_CONTACT_SOLREF,
-    object_class,
-)
+from roboassist_vla.sim.scene.objects import object_class, set_stiff_contact
 
 _HALF = (0.08, 0.008, 0.004)  # the instrument's two shanks side by side: 160 x 16 x 8 mm
 _SQUEEZE_N = 5.0  # each fingertip's push, about the lateral pinch's measured thumb force
@@ -41,8 +36,7 @@ def _pinch_drop(noslip: bool, stiff: bool = False) -> float:
     geom = bar.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=list(_HALF), mass=instrument.mass,
                         friction=list(instrument.friction), condim=4)  # fmt: skip
     if stiff:  # as objects.add_object sets a stiff_contact class's geoms
-        geom.solref, geom.solimp = list(STIFF_CONTACT_SOLREF), list(STIFF_CONTACT_SOLIMP)
-        geom.solmix = STIFF_CONTACT_SOLMIX
+        set_stiff_contact(geom)
     for side in (1.0, -1.0):
         # A fingertip pointing down, its tip's centre 1 mm below the bar's top edge (a fingertip that
         # closed on the table touches the 8 mm bar there), pushed toward the bar by a constant force.

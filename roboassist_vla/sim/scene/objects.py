@@ -55,7 +55,7 @@ class ObjectClass:
             drives both arms and counts both hands' contacts).
         squared_yaw: when it is a task's target, it lies squared with the table edges, its yaw within
             this many rad of the table's (``None``: any yaw, uniform in [-pi, pi)).
-        stiff_contact: its contacts use :data:`STIFF_CONTACT`'s solver parameters instead of MuJoCo's
+        stiff_contact: its contacts use :data:`STIFF_CONTACT_SOLREF` / ``_SOLIMP`` instead of MuJoCo's
             defaults (for a class held only by fingertip friction, see there).
     """
 
@@ -297,9 +297,6 @@ class ObjectInfo:
     body_geoms: tuple[str, ...]  # the geoms randomization recolours
 
 
-# Objects collide with everything (bit 0: the world and the robot's body; bit 1: the hands; bit 2:
-# other objects; bit 3: the surgeon). The hands carry bit 1 only, so fingers of one hand never
-# collide with each other (their capsules nearly touch by design) but do touch objects and tables.
 # Solver parameters of a ``stiff_contact`` class's geoms: MuJoCo's soft contacts let an object held by
 # friction alone creep (the regularised friction force needs a slip velocity to build up, the more the
 # softer the contact). The instrument's lateral pinch touches the 8 mm bar with two fingertips at its
@@ -312,6 +309,17 @@ STIFF_CONTACT_SOLREF = (0.005, 1.0)
 STIFF_CONTACT_SOLIMP = (0.99, 0.999, 0.001, 0.5, 2.0)
 STIFF_CONTACT_SOLMIX = 1000.0
 
+
+def set_stiff_contact(geom: mujoco.MjsGeom) -> None:
+    """Give ``geom`` (a spec geom) the stiff contact of a ``stiff_contact`` class (constants above)."""
+    geom.solref = list(STIFF_CONTACT_SOLREF)
+    geom.solimp = list(STIFF_CONTACT_SOLIMP)
+    geom.solmix = STIFF_CONTACT_SOLMIX
+
+
+# Objects collide with everything (bit 0: the world and the robot's body; bit 1: the hands; bit 2:
+# other objects; bit 3: the surgeon). The hands carry bit 1 only, so fingers of one hand never
+# collide with each other (their capsules nearly touch by design) but do touch objects and tables.
 OBJECT_CONTYPE = 1 << 2
 OBJECT_CONAFFINITY = 0b1111
 HAND_CONTYPE = 1 << 1
@@ -395,9 +403,7 @@ def add_object(
             contype=OBJECT_CONTYPE, conaffinity=OBJECT_CONAFFINITY, condim=4,
         )  # fmt: skip
         if cls.stiff_contact:
-            added.solref = list(STIFF_CONTACT_SOLREF)
-            added.solimp = list(STIFF_CONTACT_SOLIMP)
-            added.solmix = STIFF_CONTACT_SOLMIX
+            set_stiff_contact(added)
         geoms.append(geom)
         if part.role == "body":
             body_geoms.append(geom)
